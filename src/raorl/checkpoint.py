@@ -1,0 +1,78 @@
+"""Safe on-disk formats for parameters and training state (no pickle anywhere).
+
+* Network parameters go to safetensors: a flat ``{"a/b/kernel": array}`` map, loadable by any
+  safetensors reader (numpy, torch) and by :func:`load_params`.
+* Whole training states (optimiser moments, counters, PRNG keys) go through flax's msgpack
+  serialisation, which restores into a template pytree and so cannot execute code.
+Writes are atomic (temporary file + rename) so a run killed mid-write keeps the previous file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, TypeVar
+
+import flax.serialization
+import jax
+import numpy as np
+from flax.traverse_util import flatten_dict, unflatten_dict
+from safetensors.numpy import load_file, save_file
+
+T = TypeVar("T")
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_params(path: str | Path, params: Mapping[str, Any], metadata: Mapping[str, str] | None = None) -> str:
+    """Write a nested parameter dict as float32 safetensors; returns the file's sha256."""
+    flat = {
+        "/".join(k): np.ascontiguousarray(np.asarray(v, dtype=np.float32))
+        for k, v in flatten_dict(flax.serialization.to_state_dict(params)).items()
+    }
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    save_file(flat, str(tmp), metadata=dict(metadata or {}))
+    os.replace(tmp, path)
+    return file_sha256(path)
+
+
+def load_params(path: str | Path) -> dict[str, Any]:
+    flat = load_file(str(path))
+    return unflatten_dict({tuple(k.split("/")): v for k, v in flat.items()})
+
+
+def file_sha256(path: str | Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def save_state(path: str | Path, state: Any) -> None:
+    """Serialise any pytree of arrays (a train state, optimiser state, PRNG keys) with msgpack."""
+    state = jax.device_get(state)
+    atomic_write_bytes(path, flax.serialization.to_bytes(state))
+
+
+def load_state(path: str | Path, template: T) -> T:
+    """Restore a pytree written by :func:`save_state` into the structure of ``template``."""
+    with open(path, "rb") as f:
+        return flax.serialization.from_bytes(template, f.read())

@@ -1,0 +1,357 @@
+"""Behaviour policies for the locally built datasets: online SAC in JAX, D4RL's recipe.
+
+D4RL's MuJoCo datasets were collected with policies from one SAC run per task (rlkit: 2x256
+MLPs, batch 256, Adam 3e-4, automatic entropy temperature, one gradient update per environment
+step). This module reproduces that run on Gymnasium's v5 tasks and saves the actor at fixed
+intervals, with its evaluation return, so that :mod:`raorl.data.build` can pick the expert
+(best) and medium (closest to a third of the expert's return) checkpoints and replay the
+training history for medium-replay.
+
+Speed: the update ratio is one update per environment step, but updates are executed
+``update_every`` at a time in one jitted ``lax.scan`` (SpinningUp's scheme) so the Python and
+dispatch overhead is paid once per chunk rather than once per step.
+
+Resumption: the full training state (networks, optimisers, temperature, replay buffer, step,
+both RNGs, episode counters) is written to ``state_dir`` every ``state_every`` steps; a restarted
+run continues from it. The environment itself cannot be serialised, so a resumed run starts a
+fresh episode at the saved step (the only difference from an uninterrupted run).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import flax
+import gymnasium as gym
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from raorl.checkpoint import load_state, save_params, save_state
+from raorl.data.registry import task_info
+from raorl.evaluation import normalized_score, run_episodes
+from raorl.networks import CriticEnsemble, TanhGaussianActor, tanh_gaussian_sample
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """Online SAC for behaviour policies (D4RL / rlkit recipe)."""
+
+    task: str = "hopper"
+    """Task family (hopper, halfcheetah, walker2d) or Gymnasium id (Hopper-v5, ...)."""
+    total_steps: int = 1_000_000
+    """Environment steps (= gradient updates after warm-up)."""
+    seed: int = 0
+    """Seed of networks, replay sampling and environment resets."""
+    hidden_dims: tuple[int, ...] = (256, 256)
+    """Hidden layer widths of actor and both critics."""
+    batch_size: int = 256
+    """Replay minibatch size."""
+    lr: float = 3e-4
+    """Adam learning rate for actor, critics and temperature."""
+    gamma: float = 0.99
+    """Discount factor."""
+    tau: float = 5e-3
+    """Polyak rate of the target critics."""
+    warmup_steps: int = 5000
+    """Steps collected with the initial (random) policy before updates start."""
+    update_every: int = 50
+    """Environment steps between update chunks; each chunk runs this many updates."""
+    checkpoint_every: int = 20_000
+    """Interval at which the actor and its evaluation return are saved (also at step 0)."""
+    eval_episodes: int = 10
+    """Episodes per checkpoint evaluation (stochastic policy, as the datasets are collected)."""
+    state_every: int = 50_000
+    """Interval at which the full resumable training state is written."""
+    buffer_size: int = 1_000_000
+    """Replay capacity (rlkit: 1M, the whole run)."""
+
+
+class SACState(NamedTuple):
+    actor: Any
+    critic: Any
+    target_critic: Any
+    log_alpha: jax.Array
+    actor_opt: Any
+    critic_opt: Any
+    alpha_opt: Any
+    key: jax.Array
+
+
+def _networks(obs_dim: int, act_dim: int, cfg: SACConfig) -> tuple[TanhGaussianActor, CriticEnsemble]:
+    actor = TanhGaussianActor(act_dim, cfg.hidden_dims, state_dependent_std=True)
+    critic = CriticEnsemble(cfg.hidden_dims, layer_norm=False, num_critics=2)
+    return actor, critic
+
+
+def init_sac(key: jax.Array, obs_dim: int, act_dim: int, cfg: SACConfig) -> SACState:
+    actor, critic = _networks(obs_dim, act_dim, cfg)
+    k_actor, k_critic, key = jax.random.split(key, 3)
+    obs = jnp.zeros((1, obs_dim))
+    act = jnp.zeros((1, act_dim))
+    actor_params = actor.init(k_actor, obs)
+    critic_params = critic.init(k_critic, obs, act)
+    tx = optax.adam(cfg.lr)
+    log_alpha = jnp.zeros(())
+    return SACState(
+        actor=actor_params,
+        critic=critic_params,
+        target_critic=critic_params,
+        log_alpha=log_alpha,
+        actor_opt=tx.init(actor_params),
+        critic_opt=tx.init(critic_params),
+        alpha_opt=tx.init(log_alpha),
+        key=key,
+    )
+
+
+@partial(jax.jit, static_argnames=("act_dim", "cfg"))
+def sac_update_chunk(
+    state: SACState, batches: dict[str, jax.Array], act_dim: int, cfg: SACConfig
+) -> tuple[SACState, dict[str, jax.Array]]:
+    """``len(batches['obs'])`` consecutive SAC updates (Haarnoja et al. 2018, Eqs. 5, 7, 18)."""
+    actor, critic = _networks(batches["obs"].shape[-1], act_dim, cfg)
+    tx = optax.adam(cfg.lr)
+    target_entropy = -float(act_dim)
+
+    def one(state: SACState, b: dict[str, jax.Array]):
+        key, k_next, k_pi = jax.random.split(state.key, 3)
+        alpha = jnp.exp(state.log_alpha)
+        next_a, next_logp = tanh_gaussian_sample(k_next, *actor.apply(state.actor, b["next_obs"]))
+        next_q = critic.apply(state.target_critic, b["next_obs"], next_a).min(0)
+        target = b["rew"] + cfg.gamma * (1.0 - b["done"]) * (next_q - alpha * next_logp)
+        target = jax.lax.stop_gradient(target)
+
+        def critic_loss(p):
+            q = critic.apply(p, b["obs"], b["act"])
+            return ((q - target[None]) ** 2).mean(1).sum(), q.mean()
+
+        (c_loss, q_mean), c_grad = jax.value_and_grad(critic_loss, has_aux=True)(state.critic)
+        c_upd, critic_opt = tx.update(c_grad, state.critic_opt)
+        critic_params = optax.apply_updates(state.critic, c_upd)
+
+        def actor_loss(p):
+            a, logp = tanh_gaussian_sample(k_pi, *actor.apply(p, b["obs"]))
+            q = critic.apply(critic_params, b["obs"], a).min(0)
+            return (alpha * logp - q).mean(), logp.mean()
+
+        (a_loss, logp_mean), a_grad = jax.value_and_grad(actor_loss, has_aux=True)(state.actor)
+        a_upd, actor_opt = tx.update(a_grad, state.actor_opt)
+        actor_params = optax.apply_updates(state.actor, a_upd)
+
+        def alpha_loss(la):
+            return -(la * jax.lax.stop_gradient(logp_mean + target_entropy))
+
+        al_loss, al_grad = jax.value_and_grad(alpha_loss)(state.log_alpha)
+        al_upd, alpha_opt = tx.update(al_grad, state.alpha_opt)
+        log_alpha = optax.apply_updates(state.log_alpha, al_upd)
+        target_critic = optax.incremental_update(critic_params, state.target_critic, cfg.tau)
+        new = SACState(actor_params, critic_params, target_critic, log_alpha, actor_opt, critic_opt, alpha_opt, key)
+        metrics = {
+            "critic_loss": c_loss,
+            "actor_loss": a_loss,
+            "alpha_loss": al_loss,
+            "alpha": alpha,
+            "q_mean": q_mean,
+            "entropy": -logp_mean,
+        }
+        return new, metrics
+
+    state, metrics = jax.lax.scan(one, state, batches)
+    return state, jax.tree_util.tree_map(jnp.mean, metrics)
+
+
+@partial(jax.jit, static_argnames=("act_dim", "hidden_dims", "deterministic"))
+def sac_act(
+    actor_params: Any, obs: jax.Array, key: jax.Array, act_dim: int, hidden_dims: tuple[int, ...], deterministic: bool
+) -> jax.Array:
+    mean, log_std = TanhGaussianActor(act_dim, hidden_dims, state_dependent_std=True).apply(actor_params, obs)
+    if deterministic:
+        return jnp.tanh(mean)
+    return tanh_gaussian_sample(key, mean, log_std)[0]
+
+
+class ActorPolicy:
+    """A saved SAC actor as a batched numpy policy; stochastic by default (as SAC acts)."""
+
+    def __init__(self, params: Any, act_dim: int, hidden_dims: tuple[int, ...], seed: int, deterministic: bool = False):
+        self.params = jax.tree_util.tree_map(jnp.asarray, params)
+        self.act_dim = act_dim
+        self.hidden_dims = tuple(hidden_dims)
+        self.deterministic = deterministic
+        self.key = jax.random.PRNGKey(seed)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        self.key, k = jax.random.split(self.key)
+        return np.asarray(sac_act(self.params, jnp.asarray(obs), k, self.act_dim, self.hidden_dims, self.deterministic))
+
+
+class ReplayBuffer:
+    """Host-side ring buffer; batches are gathered in numpy and shipped to the jitted update."""
+
+    def __init__(self, capacity: int, obs_dim: int, act_dim: int):
+        self.data = {
+            "obs": np.zeros((capacity, obs_dim), np.float32),
+            "act": np.zeros((capacity, act_dim), np.float32),
+            "rew": np.zeros((capacity,), np.float32),
+            "next_obs": np.zeros((capacity, obs_dim), np.float32),
+            "done": np.zeros((capacity,), np.float32),
+        }
+        self.capacity = capacity
+        self.size = 0
+        self.ptr = 0
+
+    def add(self, obs, act, rew, next_obs, done) -> None:
+        i = self.ptr
+        self.data["obs"][i] = obs
+        self.data["act"][i] = act
+        self.data["rew"][i] = rew
+        self.data["next_obs"][i] = next_obs
+        self.data["done"][i] = done
+        self.ptr = (self.ptr + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def sample(self, rng: np.random.Generator, n_batches: int, batch_size: int) -> dict[str, np.ndarray]:
+        idx = rng.integers(0, self.size, size=(n_batches, batch_size))
+        return {k: v[idx] for k, v in self.data.items()}
+
+    def save(self, path: Path) -> None:
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, size=self.size, ptr=self.ptr, **{k: v[: self.size] for k, v in self.data.items()})
+        tmp.replace(path)
+
+    def load(self, path: Path) -> None:
+        with np.load(path, allow_pickle=False) as f:
+            self.size, self.ptr = int(f["size"]), int(f["ptr"])
+            for k in self.data:
+                self.data[k][: self.size] = f[k]
+
+
+def default_state_dir(task_family: str, seed: int) -> Path:
+    return Path.home() / ".cache" / "raorl" / "behaviour" / f"{task_family}-s{seed}"
+
+
+def default_asset_dir(task_family: str) -> Path:
+    return Path(__file__).resolve().parent.parent / "assets" / "behaviour" / task_family
+
+
+def evaluate_actor(env_id: str, params: Any, act_dim: int, cfg: SACConfig, episodes: int, seed: int) -> dict[str, float]:
+    policy = ActorPolicy(params, act_dim, cfg.hidden_dims, seed=seed)
+    stats = run_episodes(lambda: gym.make(env_id), policy, episodes, seed=seed)
+    return {"return_mean": stats.mean, "return_std": stats.std, "length_mean": float(stats.lengths.mean())}
+
+
+def _write_manifest(asset_dir: Path, manifest: dict[str, Any]) -> None:
+    tmp = asset_dir / "manifest.json.tmp"
+    tmp.write_text(json.dumps(manifest, indent=1))
+    tmp.replace(asset_dir / "manifest.json")
+
+
+def train_behaviour(
+    cfg: SACConfig,
+    asset_dir: Path | None = None,
+    state_dir: Path | None = None,
+    log: Any = print,
+) -> dict[str, Any]:
+    """Train SAC on ``cfg.task``; save actor checkpoints + manifest in ``asset_dir``. Resumes from ``state_dir``."""
+    info = task_info(cfg.task)
+    asset_dir = Path(asset_dir) if asset_dir else default_asset_dir(info.family)
+    state_dir = Path(state_dir) if state_dir else default_state_dir(info.family, cfg.seed)
+    asset_dir.mkdir(parents=True, exist_ok=True)
+    state_dir.mkdir(parents=True, exist_ok=True)
+
+    env = gym.make(info.env_id)
+    obs_dim = env.observation_space.shape[0]
+    act_dim = env.action_space.shape[0]
+    assert np.allclose(env.action_space.high, 1.0) and np.allclose(env.action_space.low, -1.0)
+
+    state = init_sac(jax.random.PRNGKey(cfg.seed), obs_dim, act_dim, cfg)
+    buffer = ReplayBuffer(min(cfg.buffer_size, cfg.total_steps), obs_dim, act_dim)
+    rng = np.random.default_rng(cfg.seed)
+    act_key = jax.random.PRNGKey(cfg.seed + 10_000)
+    step, episodes = 0, 0
+    manifest: dict[str, Any] = {
+        "task": info.family,
+        "env_id": info.env_id,
+        "ref_min_score": info.ref_min,
+        "ref_max_score": info.ref_max,
+        "config": dataclasses.asdict(cfg),
+        "obs_dim": obs_dim,
+        "act_dim": act_dim,
+        "checkpoints": [],
+    }
+    meta_path = state_dir / "meta.json"
+    if meta_path.exists():
+        meta = json.loads(meta_path.read_text())
+        state = load_state(state_dir / "state.msgpack", state)
+        buffer.load(state_dir / "buffer.npz")
+        rng.bit_generator.state = meta["rng_state"]
+        act_key = jnp.asarray(np.asarray(meta["act_key"], dtype=np.uint32))
+        step, episodes = meta["step"], meta["episodes"]
+        manifest = json.loads((asset_dir / "manifest.json").read_text())
+        # checkpoints written after the saved state are redone, so the manifest matches the state
+        manifest["checkpoints"] = [c for c in manifest["checkpoints"] if c["step"] <= step]
+        log(f"resumed {info.env_id} at step {step} from {state_dir}")
+
+    def checkpoint(step: int) -> None:
+        params = jax.device_get(state.actor)
+        name = f"actor_{step:07d}.safetensors"
+        sha = save_params(asset_dir / name, params, {"env_id": info.env_id, "step": str(step)})
+        ev = evaluate_actor(info.env_id, params, act_dim, cfg, cfg.eval_episodes, seed=cfg.seed + 1_000_000 + step)
+        ev["normalized_mean"] = float(normalized_score(ev["return_mean"], info.ref_min, info.ref_max))
+        manifest["checkpoints"] = [c for c in manifest["checkpoints"] if c["step"] != step]
+        manifest["checkpoints"].append({"step": step, "file": name, "sha256": sha, **ev, "time": time.time()})
+        _write_manifest(asset_dir, manifest)
+        log(f"[{info.family}] step {step:>8d} return {ev['return_mean']:9.1f} ± {ev['return_std']:7.1f} "
+            f"(normalised {ev['normalized_mean']:6.1f})")
+
+    def save_training_state(step: int) -> None:
+        save_state(state_dir / "state.msgpack", state)
+        buffer.save(state_dir / "buffer.npz")
+        meta = {"step": step, "episodes": episodes, "rng_state": rng.bit_generator.state,
+                "act_key": np.asarray(act_key).tolist()}
+        tmp = meta_path.with_name("meta.json.tmp")
+        tmp.write_text(json.dumps(meta))
+        tmp.replace(meta_path)
+
+    if step == 0:
+        checkpoint(0)
+    obs, _ = env.reset(seed=cfg.seed + episodes)
+    ep_ret, recent = 0.0, []
+    t0, last_step = time.time(), step
+    metrics: dict[str, float] = {}
+    while step < cfg.total_steps:
+        act_key, k = jax.random.split(act_key)
+        action = np.asarray(sac_act(state.actor, jnp.asarray(obs[None], jnp.float32), k, act_dim, cfg.hidden_dims, False))[0]
+        next_obs, rew, term, trunc, _ = env.step(action)
+        # a time-limit truncation is not a terminal state: bootstrap through it
+        buffer.add(obs, action, rew, next_obs, float(term))
+        ep_ret += float(rew)
+        obs = next_obs
+        step += 1
+        if term or trunc:
+            episodes += 1
+            recent = (recent + [ep_ret])[-10:]
+            ep_ret = 0.0
+            obs, _ = env.reset(seed=cfg.seed + episodes)
+        if step >= cfg.warmup_steps and step % cfg.update_every == 0:
+            batches = buffer.sample(rng, cfg.update_every, cfg.batch_size)
+            state, m = sac_update_chunk(state, batches, act_dim, cfg)
+            metrics = {k: float(v) for k, v in m.items()}
+        if step % cfg.checkpoint_every == 0:
+            checkpoint(step)
+            rate = (step - last_step) / (time.time() - t0)
+            t0, last_step = time.time(), step
+            log(f"[{info.family}] {rate:.0f} steps/s, train return (last 10) "
+                f"{np.mean(recent) if recent else float('nan'):.1f}, " + ", ".join(f"{k} {v:.3g}" for k, v in metrics.items()))
+        if step % cfg.state_every == 0 or step == cfg.total_steps:
+            save_training_state(step)
+    env.close()
+    return manifest

@@ -1,0 +1,73 @@
+"""Rolling a policy in a Gymnasium task and D4RL-normalised scores.
+
+Episodes run in lock-step: all still-running environments are stepped together so the policy is
+called once per time step on a batch, which is what makes a jitted JAX policy cheap to evaluate.
+Each episode ``i`` is seeded with ``seed + i``, so every return is reproducible on its own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+Policy = Callable[[np.ndarray], np.ndarray]
+"""Maps a batch of raw observations (n, obs_dim) to a batch of actions (n, act_dim)."""
+
+ObsTransform = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""(observations, episode indices) -> observations the policy sees (used by observation attacks)."""
+
+
+@dataclass(frozen=True)
+class EpisodeStats:
+    returns: np.ndarray
+    lengths: np.ndarray
+
+    @property
+    def mean(self) -> float:
+        return float(self.returns.mean())
+
+    @property
+    def std(self) -> float:
+        return float(self.returns.std())
+
+
+def make_env(env_id: str, **kwargs) -> gym.Env:
+    return gym.make(env_id, **kwargs)
+
+
+def run_episodes(
+    make: Callable[[], gym.Env],
+    policy: Policy,
+    n_episodes: int,
+    seed: int,
+    obs_transform: ObsTransform | None = None,
+) -> EpisodeStats:
+    """Run ``n_episodes`` full episodes (until termination or the time limit) and return their stats."""
+    envs = [make() for _ in range(n_episodes)]
+    obs = np.stack([env.reset(seed=seed + i)[0] for i, env in enumerate(envs)]).astype(np.float32)
+    returns = np.zeros(n_episodes, dtype=np.float64)
+    lengths = np.zeros(n_episodes, dtype=np.int64)
+    active = np.arange(n_episodes)
+    while active.size:
+        seen = obs[active] if obs_transform is None else obs_transform(obs[active], active)
+        actions = np.asarray(policy(np.asarray(seen, dtype=np.float32)))
+        still = []
+        for j, i in enumerate(active):
+            o, r, term, trunc, _ = envs[i].step(actions[j])
+            returns[i] += r
+            lengths[i] += 1
+            obs[i] = o
+            if not (term or trunc):
+                still.append(i)
+        active = np.asarray(still, dtype=np.int64)
+    for env in envs:
+        env.close()
+    return EpisodeStats(returns=returns, lengths=lengths)
+
+
+def normalized_score(returns: np.ndarray | float, ref_min: float, ref_max: float) -> np.ndarray:
+    """D4RL's normalised score 100 * (R - R_random) / (R_expert - R_random) (Fu et al., 2020)."""
+    return 100.0 * (np.asarray(returns, dtype=np.float64) - ref_min) / (ref_max - ref_min)
