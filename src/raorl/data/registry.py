@@ -54,3 +54,16 @@ def family_of(name: str) -> str | None:
     """The D4RL environment family named in a dataset or env id ('hopper-medium-v2' -> 'hopper')."""
     tokens = set(re.split(r"[/\-_.]", name.lower()))
     return next((family for family in REF_SCORES if family in tokens), None)
+
+
+def local_dataset_ids() -> list[str]:
+    """Every locally buildable dataset id, ``raorl/<family>/<level>-v0``."""
+    return [f"raorl/{family}/{level}-v0" for family in LOCAL_TASKS for level in LEVELS]
+
+
+def parse_local_id(dataset_id: str) -> tuple[str, str] | None:
+    """(family, level) of a locally buildable id such as 'raorl/hopper/medium-replay-v0', else None."""
+    match = re.fullmatch(r"raorl/([a-z0-9]+)/([a-z\-]+)-v0", dataset_id)
+    if match is None or match[1] not in LOCAL_TASKS or match[2] not in LEVELS:
+        return None
+    return match[1], match[2]

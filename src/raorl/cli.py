@@ -1,0 +1,270 @@
+"""The ``raorl`` command: argument parsing and printing only; every command calls a library function.
+
+Errors a user can cause (a bad dataset, a bad flag value, a missing run directory) are printed
+as one line ``raorl: error: ...`` with exit code 2, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import tyro
+
+Pos = tyro.conf.Positional
+
+
+@dataclass(frozen=True)
+class EvalArgs:
+    """Re-evaluate every seed of a trained run in its Gymnasium task."""
+
+    run_dir: Pos[Path]
+    """Run directory written by `raorl train`."""
+    episodes: int = 10
+    """Episodes per seed."""
+    seed: int = 12345
+    """Seed of the first evaluation episode."""
+
+
+@dataclass(frozen=True)
+class ExportArgs:
+    """Export each seed's actor to a file that runs with numpy alone (npz) or onnxruntime (onnx)."""
+
+    run_dir: Pos[Path]
+    """Run directory written by `raorl train`."""
+    format: Literal["npz", "onnx"] = "npz"
+    """Output format."""
+    out: Path | None = None
+    """Output directory; default RUN_DIR/export."""
+
+
+@dataclass(frozen=True)
+class DataInfoArgs:
+    """Print transitions, episodes, sizes, returns and the state-difference scale of a dataset."""
+
+    name: Pos[str]
+    """Dataset id or path (raorl/hopper/medium-v0, hopper-medium-v2, a .hdf5 file, a Minari id)."""
+    download: bool = False
+    """Let Minari download a remote dataset first (needs a network)."""
+
+
+@dataclass(frozen=True)
+class DataListArgs:
+    """List every known dataset id and whether it is present locally."""
+
+
+@dataclass(frozen=True)
+class DataBuildArgs:
+    """Build a raorl/<task>/<level>-v0 dataset from the shipped behaviour policies (Minari format)."""
+
+    dataset_id: Pos[str]
+    """Id to build, e.g. raorl/hopper/medium-v0 or raorl/hopper/medium-small-v0."""
+    seed: int = 0
+    """Seed of resets and action noise; the same id and seed give the same dataset."""
+    overwrite: bool = False
+    """Rebuild even if the dataset exists."""
+
+
+@dataclass(frozen=True)
+class DataDocArgs:
+    """Regenerate docs/datasets.md: our datasets beside D4RL's published figures."""
+
+    out: Path = Path("docs/datasets.md")
+    """Markdown file to write."""
+    small: bool = False
+    """Document the -small variants instead of the full datasets (quick)."""
+
+
+@dataclass(frozen=True)
+class RobustnessArgs:
+    """Evaluate trained runs under observation attacks or changed dynamics; write results and plots."""
+
+    runs: Pos[tuple[Path, ...]]
+    """One or more run directories written by `raorl train`."""
+    attack: Literal["none", "random", "min_q", "action_diff"] | None = None
+    """Observation attack (an L-inf ball of eps x the dataset's state std)."""
+    eps: tuple[float, ...] = (0.0, 0.025, 0.05, 0.075, 0.1)
+    """Attack radii (Table 2 right of the paper)."""
+    attack_steps: int = 10
+    """Signed-gradient steps of the first-order attacks."""
+    attack_order: Literal["first", "zero"] = "first"
+    """first: projected gradient steps; zero: best of 50 random samples (RORL)."""
+    dynamics: Literal["mass", "friction", "gravity", "mass_friction"] | None = None
+    """Scale body masses, friction coefficients or gravity."""
+    ratios: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
+    """Scale factors of the changed dynamics."""
+    episodes: int = 10
+    """Episodes per point."""
+    seed: int = 0
+    """Seed of the first evaluation episode."""
+    out: Path = Path("results/robustness")
+    """Directory for results (JSON, CSV) and plots; a rerun computes only missing points."""
+    workers: int = 1
+    """Parallel worker processes."""
+
+
+def _cmd_train(args: Any) -> None:
+    from raorl.train import train
+
+    result = train(args)
+    print(f"final normalised score: {' '.join(f'{s:.1f}' for s in result.scores)} "
+          f"(mean {result.scores.mean():.1f} over {len(result.scores)} seed(s), step {result.step})")
+    print(f"run directory: {result.run_dir}")
+    print(f"  checkpoint:     {result.run_dir / 'checkpoint'}")
+    print(f"  metrics:        {result.run_dir / 'metrics.jsonl'} (TensorBoard: {result.run_dir / 'tb'})")
+    print(f"  learning curve: {result.run_dir / 'learning_curve.png'}")
+
+
+def _cmd_eval(args: EvalArgs) -> None:
+    from raorl.train import evaluate_run
+
+    res = evaluate_run(args.run_dir, episodes=args.episodes, seed=args.seed)
+    for seed, m, s in zip(res["seeds"], res["score_mean"], res["score_std"]):
+        print(f"seed {seed}: normalised score {m:.1f} ± {s:.1f} over {args.episodes} episodes")
+    print(f"mean over seeds: {res['mean_over_seeds']:.1f} ± {res['std_over_seeds']:.1f} (step {res['step']})")
+
+
+def _cmd_export(args: ExportArgs) -> None:
+    from raorl.export import export_run
+
+    for path in export_run(args.run_dir, args.format, args.out):
+        print(path)
+
+
+def _cmd_data_info(args: DataInfoArgs) -> None:
+    from raorl.data import describe, load
+
+    print(describe(load(args.name, download=args.download)))
+
+
+def _cmd_data_list(args: DataListArgs) -> None:
+    from raorl.data.build import format_dataset_list, list_datasets
+
+    print(format_dataset_list(list_datasets()))
+
+
+def _cmd_data_build(args: DataBuildArgs) -> None:
+    from raorl.data.build import build_dataset
+
+    print(build_dataset(args.dataset_id, seed=args.seed, overwrite=args.overwrite))
+
+
+def _cmd_data_doc(args: DataDocArgs) -> None:
+    from raorl.data.build import write_datasets_doc
+
+    print(write_datasets_doc(args.out, small=args.small))
+
+
+def _cmd_behaviour_train(args: Any) -> None:
+    from raorl.data.behaviour import train_behaviour
+
+    manifest = train_behaviour(args)
+    best = max(manifest["checkpoints"], key=lambda c: c["return_mean"])
+    print(f"best checkpoint: step {best['step']} return {best['return_mean']:.1f} "
+          f"(normalised {best['normalized_mean']:.1f})")
+
+
+def _cmd_robustness(args: RobustnessArgs) -> None:
+    from raorl.robustness import run_robustness_cli
+
+    for line in run_robustness_cli(args):
+        print(line)
+
+
+def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
+    from raorl.data.behaviour import SACConfig
+    from raorl.train import TrainConfig
+
+    return {
+        "train": (TrainConfig, _cmd_train),
+        "eval": (EvalArgs, _cmd_eval),
+        "export": (ExportArgs, _cmd_export),
+        "robustness": (RobustnessArgs, _cmd_robustness),
+        "data info": (DataInfoArgs, _cmd_data_info),
+        "data list": (DataListArgs, _cmd_data_list),
+        "data build": (DataBuildArgs, _cmd_data_build),
+        "data doc": (DataDocArgs, _cmd_data_doc),
+        "behaviour train": (SACConfig, _cmd_behaviour_train),
+    }
+
+
+USAGE = """usage: raorl COMMAND [ARGS]   (raorl COMMAND --help for the options of each)
+
+Robust offline RL from logged data (RAORL: relaxed state-adversarial offline RL).
+
+commands:
+  train             train ReBRAC / TD3+BC / IQL, with the RAORL adversary by default
+  eval              re-evaluate a trained run
+  export            export actors for numpy-only deployment (npz, onnx)
+  robustness        evaluate runs under observation attacks or changed dynamics
+  data info         statistics of a dataset
+  data list         known datasets and whether they are present
+  data build        build a raorl/<task>/<level>-v0 dataset locally
+  data doc          regenerate docs/datasets.md
+  behaviour train   train a SAC behaviour policy (dataset builder input)
+"""
+
+_BOX = re.compile(r"^[\s│╭╰─┬┴╮╯|]+|[\s│╭╰─┬┴╮╯|]+$")
+
+
+def _parse(kind: Any, argv: Sequence[str], prog: str) -> Any:
+    """tyro, with its boxed error message reduced to one line."""
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            return tyro.cli(kind, args=list(argv), prog=prog)
+    except SystemExit as e:
+        if e.code in (0, None):
+            sys.stdout.write(out.getvalue() + err.getvalue())
+            raise
+        lines = [_BOX.sub("", ln) for ln in (err.getvalue() + out.getvalue()).splitlines()]
+        lines = [ln for ln in lines if ln and not ln.lower().startswith(("usage", "for full helptext"))]
+        msg = next((ln for ln in lines if "rror" in ln or "nrecognized" in ln or "issing" in ln), lines[0] if lines else "bad arguments")
+        raise _UsageError(f"{msg} (see {prog} --help)") from None
+
+
+class _UsageError(Exception):
+    pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(USAGE)
+        return 0
+    commands = _commands()
+    name = argv[0] if argv[0] in commands else " ".join(argv[:2])
+    if name not in commands:
+        print(f"raorl: error: unknown command {' '.join(argv[:2])!r}; run `raorl --help`", file=sys.stderr)
+        return 2
+    rest = argv[len(name.split()):]
+    if name == "behaviour train" and rest and not rest[0].startswith("-"):
+        rest = ["--task", *rest]  # `raorl behaviour train hopper`
+    kind, fn = commands[name]
+    from raorl.data import DatasetError
+
+    try:
+        fn(_parse(kind, rest, prog=f"raorl {name}"))
+    except SystemExit as e:
+        return int(e.code or 0)
+    except (_UsageError, DatasetError, ValueError, FileNotFoundError, FileExistsError, KeyError) as e:
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        print(f"raorl: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("raorl: interrupted; rerun with --resume to continue", file=sys.stderr)
+        return 130
+    except RuntimeError as e:  # TrainingDiverged and similar
+        print(f"raorl: error: {str(e).splitlines()[0]}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,393 @@
+"""The training loop: many updates fused in one jitted ``lax.scan``, seeds batched with ``jax.vmap``.
+
+Per evaluation interval the loop makes exactly one call into XLA, which samples minibatches from
+the dataset held on the device and runs ``eval_every`` updates of every seed. Between calls it
+evaluates each seed in the Gymnasium task, logs, and checkpoints. Because the chunk boundaries
+are the evaluation steps and all randomness lives in the checkpointed state, a resumed run
+reproduces an uninterrupted one bit for bit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import platform
+import time
+from dataclasses import dataclass, field
+from functools import partial
+from pathlib import Path
+from types import ModuleType
+from typing import Any, Literal
+
+import gymnasium as gym
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from raorl import algos
+from raorl.checkpoint import load_state, save_params, save_state
+from raorl.data import Batch, TransitionDataset, load
+from raorl.evaluation import normalized_score, run_episodes
+
+DEFAULT_DATASET = "raorl/hopper/medium-small-v0"
+"""The embedded default: 100k transitions of the shipped hopper medium policy, built in about a minute."""
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Train an offline RL agent (optionally with the RAORL relaxed state adversary)."""
+
+    dataset: str = DEFAULT_DATASET
+    """Dataset id or path: raorl/<task>/<level>-v0, a Minari id, a D4RL name or .hdf5 file."""
+    algo: Literal["rebrac", "td3bc", "iql"] = "rebrac"
+    """Base algorithm."""
+    adversary: bool = True
+    """Use the relaxed state adversary (RAORL); --no-adversary trains the base algorithm."""
+    alpha: float | None = None
+    """Relaxation weight of the clean target (paper Eq. 7); default from configs/."""
+    eps: float | None = None
+    """Adversary radius as a fraction of the mean |s'-s| per dimension; default from configs/."""
+    steps: int = 10_000
+    """Gradient updates per seed (the paper uses 1_000_000; the default is the quick start)."""
+    seeds: int = 1
+    """Number of seeds trained together in one vmapped process."""
+    seed: int = 0
+    """First seed; seed k of the run uses seed + k."""
+    batch_size: int | None = None
+    """Minibatch size; default from the algorithm's config (ReBRAC 1024, TD3+BC and IQL 256)."""
+    eval_every: int = 2_500
+    """Updates between evaluations (and checkpoints)."""
+    eval_episodes: int = 10
+    """Episodes per evaluation (deterministic policy)."""
+    out: Path | None = None
+    """Run directory; default runs/<dataset>-<algo>[-raorl]-<time>."""
+    resume: bool = False
+    """Continue the run in --out from its last checkpoint."""
+    set: tuple[str, ...] = ()
+    """Further algorithm overrides as key=value (e.g. actor_bc=0.01 pgd_steps=5)."""
+
+
+@dataclass
+class TrainResult:
+    run_dir: Path
+    step: int
+    scores: np.ndarray
+    """Last normalised score of each seed (mean over episodes)."""
+    history: list[dict[str, Any]] = field(default_factory=list)
+
+
+class TrainingDiverged(RuntimeError):
+    """A loss became NaN or inf; the last good checkpoint is kept."""
+
+
+def parse_overrides(pairs: tuple[str, ...]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        if "=" not in pair:
+            raise ValueError(f"--set expects key=value, got {pair!r}")
+        key, raw = pair.split("=", 1)
+        try:
+            value: Any = json.loads(raw)
+        except json.JSONDecodeError:
+            value = raw
+        out[key.strip()] = value
+    return out
+
+
+def algo_config(cfg: TrainConfig, dataset_id: str) -> Any:
+    overrides = parse_overrides(cfg.set)
+    if cfg.batch_size is not None:
+        overrides["batch_size"] = cfg.batch_size
+    if cfg.alpha is not None:
+        overrides["alpha"] = cfg.alpha
+    if cfg.eps is not None:
+        overrides["eps_scale"] = cfg.eps
+    overrides["adversary"] = cfg.adversary
+    overrides["total_steps"] = cfg.steps
+    return algos.get_config(cfg.algo, dataset_id, **overrides)
+
+
+def prepare_arrays(ds: TransitionDataset, acfg: Any) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+    """Dataset as the networks see it: normalised states and transformed rewards (once, on the host)."""
+    stats = ds.stats
+    if acfg.normalize_states:
+        mean, std = stats.obs_mean.astype(np.float32), stats.obs_std.astype(np.float32)
+    else:
+        mean = np.zeros_like(stats.obs_mean, dtype=np.float32)
+        std = np.ones_like(stats.obs_std, dtype=np.float32)
+    rewards = ds.rewards.astype(np.float32)
+    if acfg.normalize_reward:
+        rewards = rewards * (1000.0 / max(stats.return_max - stats.return_min, 1e-6))
+    rewards = rewards * acfg.reward_scale + acfg.reward_bias
+    arrays = {
+        "observations": (ds.observations - mean) / std,
+        "actions": ds.actions,
+        "rewards": rewards,
+        "next_observations": (ds.next_observations - mean) / std,
+        "next_actions": ds.next_actions,
+        "dones": ds.terminals.astype(np.float32),
+    }
+    return {k: np.asarray(v, np.float32) for k, v in arrays.items()}, mean, std
+
+
+def sample_batch(key: jax.Array, data: dict[str, jax.Array], batch_size: int) -> Batch:
+    n = data["rewards"].shape[0]
+    idx = jax.random.randint(key, (batch_size,), 0, n)
+    return Batch(**{k: jnp.take(v, idx, axis=0) for k, v in data.items()})
+
+
+@partial(jax.jit, static_argnames=("algo_name", "acfg", "n_updates"), donate_argnums=(0, 1))
+def train_chunk(
+    states: Any, keys: jax.Array, data: dict[str, jax.Array], algo_name: str, acfg: Any, n_updates: int
+) -> tuple[Any, jax.Array, dict[str, jax.Array]]:
+    """``n_updates`` updates of every seed: vmap over the seed axis of a scan over updates."""
+    algo = algos.ALGOS[algo_name]
+
+    def one_seed(state: Any, key: jax.Array) -> tuple[Any, jax.Array, dict[str, jax.Array]]:
+        def step(carry, _):
+            state, key = carry
+            key, k_batch = jax.random.split(key)
+            state, metrics = algo.update(state, sample_batch(k_batch, data, acfg.batch_size), acfg)
+            return (state, key), metrics
+
+        (state, key), metrics = jax.lax.scan(step, (state, key), None, length=n_updates)
+        return state, key, jax.tree_util.tree_map(jnp.mean, metrics)
+
+    return jax.vmap(one_seed)(states, keys)
+
+
+def init_states(algo: ModuleType, acfg: Any, seed: int, n_seeds: int, ds: TransitionDataset,
+                mean: np.ndarray, std: np.ndarray) -> tuple[Any, jax.Array]:
+    obs_dim, act_dim = ds.observations.shape[1], ds.actions.shape[1]
+    keys = jax.vmap(jax.random.PRNGKey)(jnp.arange(seed, seed + n_seeds))
+    init_keys, loop_keys = jax.vmap(jax.random.split, out_axes=1)(keys)
+    init = lambda k: algo.init(k, obs_dim, act_dim, acfg, mean, std, ds.stats.state_diff)  # noqa: E731
+    return jax.vmap(init)(init_keys), loop_keys
+
+
+def slice_seed(tree: Any, k: int) -> Any:
+    return jax.tree_util.tree_map(lambda x: x[k], tree)
+
+
+def evaluate_states(algo: ModuleType, acfg: Any, states: Any, n_seeds: int, env_id: str,
+                    episodes: int, eval_seed: int, ref: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised score (mean, std over episodes) of every seed's deterministic policy."""
+    act = jax.jit(partial(algo.act, cfg=acfg))
+    means, stds = np.zeros(n_seeds), np.zeros(n_seeds)
+    for k in range(n_seeds):
+        state = slice_seed(states, k)
+        stats = run_episodes(lambda: gym.make(env_id), lambda o: act(state, o), episodes, seed=eval_seed)
+        scores = normalized_score(stats.returns, *ref)
+        means[k], stds[k] = scores.mean(), scores.std()
+    return means, stds
+
+
+def default_run_dir(cfg: TrainConfig) -> Path:
+    name = cfg.dataset.replace("/", "_").replace(".hdf5", "")
+    tag = f"{cfg.algo}{'-raorl' if cfg.adversary else ''}"
+    return Path("runs") / f"{name}-{tag}-{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def _versions() -> dict[str, str]:
+    import flax
+    import optax
+
+    return {"jax": jax.__version__, "flax": flax.__version__, "optax": optax.__version__,
+            "gymnasium": gym.__version__, "python": platform.python_version(), "machine": platform.platform()}
+
+
+def _jsonable(obj: Any) -> Any:
+    if dataclasses.is_dataclass(obj):
+        return {f.name: _jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainResult:
+    """Run (or resume) training; see the module docstring for the structure."""
+    from tqdm.auto import tqdm
+
+    if cfg.steps < 1 or cfg.seeds < 1 or cfg.eval_every < 1 or cfg.eval_episodes < 1:
+        raise ValueError("steps, seeds, eval_every and eval_episodes must all be >= 1")
+    run_dir = Path(cfg.out) if cfg.out else default_run_dir(cfg)
+    ckpt_dir = run_dir / "checkpoint"
+    if cfg.resume and not (ckpt_dir / "meta.json").exists():
+        raise FileNotFoundError(f"--resume: no checkpoint in {ckpt_dir}")
+    if not cfg.resume and (ckpt_dir / "meta.json").exists():
+        raise FileExistsError(f"{run_dir} already holds a run; pass --resume to continue it or choose another --out")
+
+    ds = load(cfg.dataset)
+    if ds.env_id is None or ds.ref_min_score is None or ds.ref_max_score is None:
+        raise ValueError(f"dataset {cfg.dataset}: no environment id / reference scores, cannot evaluate")
+    algo = algos.ALGOS[cfg.algo]
+    acfg = algo_config(cfg, ds.name)
+    arrays, mean, std = prepare_arrays(ds, acfg)
+    data = {k: jnp.asarray(v) for k, v in arrays.items()}
+    states, keys = init_states(algo, acfg, cfg.seed, cfg.seeds, ds, mean, std)
+    ref = (ds.ref_min_score, ds.ref_max_score)
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    step = 0
+    history: list[dict[str, Any]] = []
+    if cfg.resume:
+        meta = json.loads((ckpt_dir / "meta.json").read_text())
+        saved = json.loads((run_dir / "config.json").read_text())["train"]
+        for key in ("dataset", "algo", "adversary", "alpha", "eps", "seeds", "seed", "batch_size", "eval_every", "set"):
+            if _jsonable(getattr(cfg, key)) != saved[key]:
+                raise ValueError(f"--resume: {key} differs from the saved run ({saved[key]!r})")
+        states, keys = load_state(ckpt_dir / "state.msgpack", (states, keys))
+        step = int(meta["step"])
+        history = [r for r in _read_jsonl(run_dir / "metrics.jsonl") if r["step"] <= step]
+        _write_jsonl(run_dir / "metrics.jsonl", history)
+        log(f"resuming {run_dir} at step {step}")
+    else:
+        config = {"train": _jsonable(cfg), "algo": _jsonable(acfg), "dataset": ds.name, "env_id": ds.env_id,
+                  "ref_min_score": ds.ref_min_score, "ref_max_score": ds.ref_max_score,
+                  "obs_dim": int(ds.observations.shape[1]), "act_dim": int(ds.actions.shape[1]),
+                  "versions": _versions()}
+        (run_dir / "config.json").write_text(json.dumps(config, indent=1))
+
+    from tensorboardX import SummaryWriter
+
+    writer = SummaryWriter(str(run_dir / "tb"), purge_step=step if cfg.resume else None)
+    scores = np.array([r["score_mean"] for r in history[-cfg.seeds:]]) if history else np.full(cfg.seeds, np.nan)
+    bar = tqdm(total=cfg.steps, initial=step, disable=not progress, unit="upd", dynamic_ncols=True)
+    try:
+        while step < cfg.steps:
+            n = min(cfg.eval_every, cfg.steps - step)
+            t0 = time.perf_counter()
+            new_states, new_keys, metrics = train_chunk(states, keys, data, cfg.algo, acfg, n)
+            metrics = jax.device_get(metrics)
+            elapsed = time.perf_counter() - t0
+            bad = [k for k, v in metrics.items() if not np.all(np.isfinite(v))]
+            if bad:
+                raise TrainingDiverged(
+                    f"non-finite {', '.join(bad)} between steps {step} and {step + n}; "
+                    f"the last good checkpoint (step {step}) is in {ckpt_dir}")
+            states, keys, step = new_states, new_keys, step + n
+            means, stds = evaluate_states(algo, acfg, states, cfg.seeds, ds.env_id, cfg.eval_episodes,
+                                          eval_seed=cfg.seed * 1_000_003 + step, ref=ref)
+            scores = means
+            rows = []
+            for k in range(cfg.seeds):
+                row = {"step": step, "seed": cfg.seed + k, "score_mean": float(means[k]), "score_std": float(stds[k]),
+                       "updates_per_s": n / elapsed, **{m: float(v[k]) for m, v in metrics.items()}}
+                rows.append(row)
+                for m, v in row.items():
+                    if m not in ("step", "seed"):
+                        writer.add_scalar(f"seed{cfg.seed + k}/{m}", v, step)
+            history.extend(rows)
+            _append_jsonl(run_dir / "metrics.jsonl", rows)
+            save_state(ckpt_dir / "state.msgpack", (states, keys))
+            (ckpt_dir / "meta.json").write_text(json.dumps({"step": step}))
+            bar.update(n)
+            bar.set_postfix(upd_s=f"{n / elapsed:.0f}", score=f"{np.mean(means):.1f}")
+    finally:
+        bar.close()
+        writer.close()
+    for k in range(cfg.seeds):
+        save_params(run_dir / f"actor_seed{cfg.seed + k}.safetensors", algo.actor_params(slice_seed(states, k)))
+    plot_learning_curve(history, run_dir / "learning_curve.png", title=f"{cfg.algo}{' + RAORL' if cfg.adversary else ''} on {ds.name}")
+    return TrainResult(run_dir=run_dir, step=step, scores=np.asarray(scores), history=history)
+
+
+def _append_jsonl(path: Path, rows: list[dict[str, Any]]) -> None:
+    with open(path, "a") as f:
+        for row in rows:
+            f.write(json.dumps(row) + "\n")
+
+
+def _write_jsonl(path: Path, rows: list[dict[str, Any]]) -> None:
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+
+
+def _read_jsonl(path: Path) -> list[dict[str, Any]]:
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def plot_learning_curve(history: list[dict[str, Any]], path: Path, title: str = "") -> None:
+    """Normalised score against updates: one thin line per seed and the mean over seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    seeds = sorted({r["seed"] for r in history})
+    for s in seeds:
+        rows = [r for r in history if r["seed"] == s]
+        ax.plot([r["step"] for r in rows], [r["score_mean"] for r in rows], lw=0.8, alpha=0.5, label=f"seed {s}")
+    steps = sorted({r["step"] for r in history})
+    mean = [np.mean([r["score_mean"] for r in history if r["step"] == t]) for t in steps]
+    ax.plot(steps, mean, color="k", lw=2, label="mean")
+    ax.set_xlabel("updates")
+    ax.set_ylabel("D4RL normalised score")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+@dataclass
+class TrainedRun:
+    """A finished or checkpointed run, loaded for evaluation, robustness or export."""
+
+    run_dir: Path
+    config: dict[str, Any]
+    algo: ModuleType
+    acfg: Any
+    states: Any
+    step: int
+
+    @property
+    def seeds(self) -> list[int]:
+        first = self.config["train"]["seed"]
+        return list(range(first, first + self.config["train"]["seeds"]))
+
+    def state(self, k: int) -> Any:
+        return slice_seed(self.states, k)
+
+
+def load_run(run_dir: str | Path) -> TrainedRun:
+    """Rebuild the algorithm config and the checkpointed states of every seed from a run directory."""
+    run_dir = Path(run_dir)
+    cfg_path, ckpt = run_dir / "config.json", run_dir / "checkpoint" / "state.msgpack"
+    for p in (cfg_path, ckpt):
+        if not p.exists():
+            raise FileNotFoundError(f"{run_dir} is not a raorl run directory: {p.name} is missing")
+    config = json.loads(cfg_path.read_text())
+    t = config["train"]
+    train_cfg = TrainConfig(**{**t, "out": None, "set": tuple(t["set"])})
+    algo = algos.ALGOS[train_cfg.algo]
+    acfg = algo_config(train_cfg, config["dataset"])
+    obs_dim, act_dim = config["obs_dim"], config["act_dim"]
+    n = train_cfg.seeds
+    zeros = np.zeros(obs_dim, np.float32)
+    keys = jax.vmap(jax.random.PRNGKey)(jnp.arange(n))
+    template = jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, zeros, zeros + 1, zeros))(keys)
+    states, _ = load_state(ckpt, (template, keys))
+    step = json.loads((run_dir / "checkpoint" / "meta.json").read_text())["step"]
+    return TrainedRun(run_dir, config, algo, acfg, states, step)
+
+
+def evaluate_run(run_dir: str | Path, episodes: int = 10, seed: int = 12345) -> dict[str, Any]:
+    """Re-evaluate every seed of a run (``raorl eval``)."""
+    run = load_run(run_dir)
+    c = run.config
+    means, stds = evaluate_states(run.algo, run.acfg, run.states, len(run.seeds), c["env_id"], episodes,
+                                  eval_seed=seed, ref=(c["ref_min_score"], c["ref_max_score"]))
+    return {"run_dir": str(run_dir), "step": run.step, "seeds": run.seeds, "episodes": episodes,
+            "score_mean": means.tolist(), "score_std": stds.tolist(),
+            "mean_over_seeds": float(means.mean()), "std_over_seeds": float(means.std())}
+
+
+def steps_per_eval(total: int, every: int) -> int:
+    return math.ceil(total / every)

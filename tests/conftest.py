@@ -1,0 +1,44 @@
+"""Fixtures shared across the suite: small datasets written by the tests themselves."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import h5py
+import numpy as np
+import pytest
+
+
+def write_d4rl_rollouts(path: Path, env_id: str = "Hopper-v5", steps: int = 1500, seed: int = 0,
+                        max_episode_steps: int = 200) -> Path:
+    """Roll random actions in a real MuJoCo task and write them in D4RL's hdf5 layout."""
+    env = gym.make(env_id, max_episode_steps=max_episode_steps)
+    rng = np.random.default_rng(seed)
+    obs, _ = env.reset(seed=seed)
+    rows: dict[str, list] = {k: [] for k in ("observations", "actions", "rewards", "terminals", "timeouts")}
+    episode = 0
+    for _ in range(steps):
+        act = rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+        nxt, rew, term, trunc, _ = env.step(act)
+        rows["observations"].append(obs)
+        rows["actions"].append(act)
+        rows["rewards"].append(rew)
+        rows["terminals"].append(term)
+        rows["timeouts"].append(trunc)
+        obs = nxt
+        if term or trunc:
+            episode += 1
+            obs, _ = env.reset(seed=seed + episode)
+    rows["timeouts"][-1] = True  # the final partial episode is cut, as in D4RL's files
+    with h5py.File(path, "w") as f:
+        for k, v in rows.items():
+            dtype = bool if k in ("terminals", "timeouts") else np.float32
+            f.create_dataset(k, data=np.asarray(v, dtype=dtype))
+    return path
+
+
+@pytest.fixture(scope="session")
+def hopper_hdf5(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A ~1.5k-transition D4RL-layout file named like a D4RL hopper dataset (so env Hopper-v5)."""
+    return write_d4rl_rollouts(tmp_path_factory.mktemp("d4rl") / "hopper-random-tiny.hdf5")

@@ -1,0 +1,112 @@
+"""The training loop end to end: CLI run, resume equals uninterrupted, NaN guard, re-evaluation."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jax
+import numpy as np
+import pytest
+
+from raorl import train as train_mod
+from raorl.cli import main
+from raorl.train import TrainConfig, TrainingDiverged, load_run, train
+
+# tiny networks keep compile and update time to seconds
+TINY = ("hidden_dims=[32,32]",)
+
+
+def tiny_cfg(dataset: Path, out: Path, **kw) -> TrainConfig:
+    base = dict(dataset=str(dataset), out=out, steps=40, eval_every=20, eval_episodes=1, batch_size=32, set=TINY)
+    base.update(kw)
+    return TrainConfig(**base)
+
+
+def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "run"
+    rc = main(["train", "--dataset", str(hopper_hdf5), "--steps", "40", "--eval-every", "20", "--eval-episodes", "1",
+               "--batch-size", "32", "--seeds", "2", "--set", *TINY, "--out", str(out)])
+    assert rc == 0
+    printed = capsys.readouterr().out
+    assert "final normalised score" in printed and str(out) in printed
+    rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
+    assert [(r["step"], r["seed"]) for r in rows] == [(20, 0), (20, 1), (40, 0), (40, 1)]
+    assert all(np.isfinite(r["score_mean"]) for r in rows)
+    for name in ("config.json", "learning_curve.png", "actor_seed0.safetensors", "actor_seed1.safetensors"):
+        assert (out / name).exists(), name
+    assert any((out / "tb").iterdir())
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["train"]["adversary"] is True and cfg["env_id"] == "Hopper-v5"
+
+
+def test_seeds_differ_and_are_reproducible(hopper_hdf5: Path, tmp_path: Path) -> None:
+    a = train(tiny_cfg(hopper_hdf5, tmp_path / "a", seeds=2, steps=20), progress=False)
+    b = train(tiny_cfg(hopper_hdf5, tmp_path / "b", seeds=2, steps=20), progress=False)
+    sa, sb = load_run(a.run_dir).states, load_run(b.run_dir).states
+    leaves_a, leaves_b = jax.tree_util.tree_leaves(sa), jax.tree_util.tree_leaves(sb)
+    assert all(np.array_equal(x, y) for x, y in zip(leaves_a, leaves_b))
+    # the two seeds of one run are different networks
+    assert any(not np.array_equal(np.asarray(x)[0], np.asarray(x)[1]) for x in leaves_a if np.asarray(x).ndim > 1)
+
+
+@pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql"])
+def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Path) -> None:
+    full = train(tiny_cfg(hopper_hdf5, tmp_path / "full", algo=algo), progress=False)
+    half = train(tiny_cfg(hopper_hdf5, tmp_path / "half", algo=algo, steps=20), progress=False)
+    assert half.step == 20
+    resumed = train(tiny_cfg(hopper_hdf5, tmp_path / "half", algo=algo, resume=True), progress=False)
+    assert resumed.step == 40
+    s_full, s_res = load_run(full.run_dir).states, load_run(resumed.run_dir).states
+    for x, y in zip(jax.tree_util.tree_leaves(s_full), jax.tree_util.tree_leaves(s_res)):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    rows_full = (full.run_dir / "metrics.jsonl").read_text().splitlines()
+    rows_res = (resumed.run_dir / "metrics.jsonl").read_text().splitlines()
+    drop = lambda rows: [{k: v for k, v in json.loads(r).items() if k != "updates_per_s"} for r in rows]  # noqa: E731
+    assert drop(rows_full) == drop(rows_res)
+
+
+def test_resume_rejects_changed_config(hopper_hdf5: Path, tmp_path: Path) -> None:
+    train(tiny_cfg(hopper_hdf5, tmp_path / "r", steps=20), progress=False)
+    with pytest.raises(ValueError, match="batch_size"):
+        train(tiny_cfg(hopper_hdf5, tmp_path / "r", batch_size=64, resume=True), progress=False)
+    with pytest.raises(FileExistsError):
+        train(tiny_cfg(hopper_hdf5, tmp_path / "r"), progress=False)
+
+
+def test_nan_guard_keeps_last_good_checkpoint(hopper_hdf5: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    real = train_mod.train_chunk
+    calls = {"n": 0}
+
+    def poisoned(*args, **kwargs):
+        states, keys, metrics = real(*args, **kwargs)
+        calls["n"] += 1
+        if calls["n"] == 2:
+            metrics = {k: v * np.nan for k, v in metrics.items()}
+        return states, keys, metrics
+
+    monkeypatch.setattr(train_mod, "train_chunk", poisoned)
+    out = tmp_path / "nan"
+    with pytest.raises(TrainingDiverged, match="non-finite"):
+        train(tiny_cfg(hopper_hdf5, out), progress=False)
+    assert json.loads((out / "checkpoint" / "meta.json").read_text())["step"] == 20
+    assert load_run(out).step == 20
+
+
+def test_eval_command(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    res = train(tiny_cfg(hopper_hdf5, tmp_path / "e", steps=20), progress=False)
+    assert main(["eval", str(res.run_dir), "--episodes", "2"]) == 0
+    assert "mean over seeds" in capsys.readouterr().out
+
+
+def test_bad_flag_value_is_one_line(capsys: pytest.CaptureFixture) -> None:
+    assert main(["train", "--steps", "abc"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("raorl: error:") and "\n" not in err
+
+
+def test_bad_override_is_one_line(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    rc = main(["train", "--dataset", str(hopper_hdf5), "--alpha", "1.5", "--out", str(tmp_path / "x")])
+    assert rc == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("raorl: error:") and "alpha" in err and "\n" not in err
