@@ -1,0 +1,198 @@
+"""The base algorithms and their per-dataset configurations.
+
+``get_config(algo, dataset_id, **overrides)`` builds an algorithm's Config in four layers, later
+ones winning: the Config defaults; ``configs/adversary/<family>.yaml`` (the adversary's eps_scale
+and alpha per dataset, shared by every base algorithm); ``configs/<algo>/<family>.yaml``; the
+overrides. Each YAML file has ``defaults:`` for the whole family and ``levels:`` per dataset
+level. Unknown families use the Config defaults, unknown levels the family defaults.
+
+Override names are the Config's field names, plus, for its ``adversary`` field:
+
+* ``adversary=True/False``: switch the relaxed state adversary on or off (``enabled``);
+* the AdversaryConfig field names themselves: ``eps_scale``, ``alpha``, ``method``, ``pgd_steps``,
+  ``pgd_random_start``, ``action``, ``penalty_at``, ``clip_to_data``.
+
+Values are checked against the field types (lists become tuples, integral floats become ints) and
+ranges; any problem raises a one-line ``ValueError`` naming the field (and the file it came from).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import types
+import typing
+from collections.abc import Callable, Mapping
+from functools import cache
+from importlib import resources
+from typing import Any, Literal
+
+import yaml
+
+from raorl.adversary import AdversaryConfig
+from raorl.algos import iql, rebrac, td3bc
+from raorl.data.registry import LEVELS, family_of
+
+ALGOS: dict[str, types.ModuleType] = {"rebrac": rebrac, "td3bc": td3bc, "iql": iql}
+
+KNOWN_LEVELS: tuple[str, ...] = LEVELS + (
+    "full-replay",
+    "umaze",
+    "umaze-diverse",
+    "medium-play",
+    "medium-diverse",
+    "large-play",
+    "large-diverse",
+    "human",
+    "cloned",
+)
+"""Dataset levels of D4RL / Minari (MuJoCo, AntMaze, Adroit) that configs/ may name."""
+
+ADVERSARY_FIELDS: frozenset[str] = frozenset(f.name for f in dataclasses.fields(AdversaryConfig)) - {"enabled"}
+
+_RULES: dict[str, tuple[Callable[[Any], bool], str]] = {
+    "alpha": (lambda v: 0.0 <= v <= 1.0, "must be in [0, 1]"),
+    "eps_scale": (lambda v: v >= 0.0, "must be >= 0"),
+    "pgd_steps": (lambda v: v >= 1, "must be >= 1"),
+    "batch_size": (lambda v: v >= 1, "must be >= 1"),
+    "gamma": (lambda v: 0.0 <= v <= 1.0, "must be in [0, 1]"),
+    "tau": (lambda v: 0.0 < v <= 1.0, "must be in (0, 1]"),
+    "policy_noise": (lambda v: v >= 0.0, "must be >= 0"),
+    "noise_clip": (lambda v: v >= 0.0, "must be >= 0"),
+    "policy_freq": (lambda v: v >= 1, "must be >= 1"),
+    "num_critics": (lambda v: v >= 1, "must be >= 1"),
+    "actor_bc": (lambda v: v >= 0.0, "must be >= 0"),
+    "critic_bc": (lambda v: v >= 0.0, "must be >= 0"),
+    "td3_alpha": (lambda v: v >= 0.0, "must be >= 0"),
+    "expectile": (lambda v: 0.0 < v < 1.0, "must be in (0, 1)"),
+    "temperature": (lambda v: v >= 0.0, "must be >= 0"),
+    "total_steps": (lambda v: v >= 1, "must be >= 1"),
+    "hidden_dims": (lambda v: len(v) >= 1 and all(w >= 1 for w in v), "must be a non-empty list of widths >= 1"),
+    "reward_scale": (math.isfinite, "must be finite"),
+    "reward_bias": (math.isfinite, "must be finite"),
+}
+_LR_RULE = (lambda v: v > 0.0, "must be > 0")
+
+
+def parse_dataset_id(dataset_id: str) -> tuple[str | None, str | None]:
+    """(family, level) named in a dataset id or path, e.g. 'D4RL/antmaze/umaze-diverse-v1' -> ('antmaze', 'umaze-diverse').
+
+    The level is searched in the path components from the last one back, longest level name
+    first (medium-expert before medium), so directories do not shadow the file name.
+    """
+    family = family_of(dataset_id)
+    for part in reversed(re.split(r"[/\\]", dataset_id.lower().replace("_", "-"))):
+        for level in sorted(KNOWN_LEVELS, key=len, reverse=True):
+            if re.search(rf"(?<![a-z0-9]){re.escape(level)}(?![a-z0-9])", part):
+                return family, level
+    return family, None
+
+
+def get_config(algo: str, dataset_id: str, **overrides: Any) -> Any:
+    """The Config of ``algo`` for ``dataset_id``: defaults < configs/ YAML < ``overrides`` (see module doc)."""
+    if algo not in ALGOS:
+        raise ValueError(f"algo={algo!r}: unknown algorithm; choose one of {', '.join(ALGOS)}")
+    cls = ALGOS[algo].Config
+    family, level = parse_dataset_id(dataset_id)
+    cfg = cls()
+    if family is not None:
+        for source in ("adversary", algo):
+            path, values = _family_values(source, family, level)
+            cfg = validate(_apply(cfg, values, where=path), where=path)
+    return validate(_apply(cfg, overrides, where="override"), where="override")
+
+
+def validate(cfg: Any, where: str = "config") -> Any:
+    """``cfg`` unchanged if every field is in range, else a one-line ValueError naming the field."""
+    for name, value in _flat_items(cfg):
+        rule = _LR_RULE if name.endswith("_lr") else _RULES.get(name)
+        if rule is not None and not rule[0](value):
+            raise ValueError(f"{name}={value!r} ({where}): {rule[1]}")
+    return cfg
+
+
+def _flat_items(cfg: Any) -> list[tuple[str, Any]]:
+    items = []
+    for f in dataclasses.fields(cfg):
+        value = getattr(cfg, f.name)
+        items += _flat_items(value) if dataclasses.is_dataclass(value) else [(f.name, value)]
+    return items
+
+
+@cache
+def _read_yaml(source: str, family: str) -> tuple[str, dict[str, Any]]:
+    path = resources.files("raorl") / "configs" / source / f"{family}.yaml"
+    if not path.is_file():
+        return str(path), {}
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as e:
+        raise ValueError(f"{path}: not valid YAML ({e})".replace("\n", " ")) from e
+    if not isinstance(data, dict) or set(data) - {"defaults", "levels"}:
+        raise ValueError(f"{path}: expected a mapping with only 'defaults' and 'levels' keys")
+    levels = data.get("levels") or {}
+    for key, section in [("defaults", data.get("defaults") or {})] + [(f"levels.{k}", v) for k, v in levels.items()]:
+        if not isinstance(section, dict):
+            raise ValueError(f"{path}: {key} must be a mapping of field names to values")
+    return str(path), data
+
+
+def _family_values(source: str, family: str, level: str | None) -> tuple[str, dict[str, Any]]:
+    path, data = _read_yaml(source, family)
+    values = dict(data.get("defaults") or {})
+    values.update((data.get("levels") or {}).get(level) or {})
+    return path, values
+
+
+def _apply(cfg: Any, values: Mapping[str, Any], where: str) -> Any:
+    """``cfg`` with ``values`` (override names, see module doc) type-checked and applied."""
+    top: dict[str, Any] = {}
+    adv: dict[str, Any] = {}
+    adv_cfg = cfg.adversary
+    hints = typing.get_type_hints(type(cfg))
+    adv_hints = typing.get_type_hints(AdversaryConfig)
+    for name, value in values.items():
+        if name == "adversary":
+            if isinstance(value, AdversaryConfig):
+                adv_cfg = value
+            else:
+                adv["enabled"] = _coerce(name, value, bool, where)
+        elif name in ADVERSARY_FIELDS:
+            adv[name] = _coerce(name, value, adv_hints[name], where)
+        elif name in hints:
+            top[name] = _coerce(name, value, hints[name], where)
+        else:
+            known = sorted(set(hints) | ADVERSARY_FIELDS)
+            raise ValueError(f"{name}={value!r} ({where}): unknown field; known: {', '.join(known)}")
+    return dataclasses.replace(cfg, adversary=dataclasses.replace(adv_cfg, **adv), **top)
+
+
+def _coerce(name: str, value: Any, hint: Any, where: str) -> Any:
+    """``value`` as the field's type, or a ValueError naming the field."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+
+    def bad(expected: str) -> ValueError:
+        return ValueError(f"{name}={value!r} ({where}): expected {expected}")
+
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise bad("true or false")
+        return value
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not float(value).is_integer():
+            raise bad("an integer")
+        return int(value)
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise bad("a number")
+        return float(value)
+    if origin is Literal:
+        if value not in args:
+            raise bad(f"one of {', '.join(map(repr, args))}")
+        return value
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise bad("a list of integers")
+        return tuple(_coerce(name, v, args[0], where) for v in value)
+    raise bad(f"a value of type {hint}")

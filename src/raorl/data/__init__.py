@@ -1,0 +1,77 @@
+"""Offline datasets: one :func:`load` for D4RL files, Minari datasets and the locally built ids.
+
+``load`` resolves its argument in this order:
+
+1. an existing ``.hdf5`` / ``.h5`` file: read as a D4RL file (:mod:`raorl.data.d4rl`);
+2. an existing folder holding a Minari dataset (``data/metadata.json``): :mod:`raorl.data.minari_io`;
+3. an id with a ``/``: a Minari id in the Minari root; a missing ``raorl/<family>/<level>-v0`` is
+   built on first use (``build=True``), any other missing id is fetched with ``download=True``;
+4. any other name: a D4RL id such as ``hopper-medium-v2``, looked up in D4RL's dataset folder.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from pathlib import Path
+
+from raorl.data.d4rl import d4rl_dir, d4rl_file_names, find_d4rl_file, local_d4rl_names, read_d4rl
+from raorl.data.dataset import Batch, DatasetError, DatasetStats, TransitionDataset, describe
+from raorl.data.minari_io import data_dir, download_minari, find_minari_dataset, local_minari_ids, minari_root, read_minari
+from raorl.data.registry import local_dataset_ids, parse_local_id
+
+__all__ = ["Batch", "DatasetError", "DatasetStats", "TransitionDataset", "describe", "known_ids", "load"]
+
+HDF5_SUFFIXES = (".hdf5", ".h5")
+
+
+def known_ids() -> list[str]:
+    """Every id :func:`load` can serve without a download: buildable, present in the Minari root, or D4RL files."""
+    return sorted(set(local_dataset_ids()) | set(local_minari_ids()) | set(local_d4rl_names()))
+
+
+def _unknown(name: str, hint: str) -> DatasetError:
+    return DatasetError(f"unknown dataset id {name!r}; known: {', '.join(known_ids())}; {hint}")
+
+
+def _load_minari_id(dataset_id: str, download: bool, build: bool) -> TransitionDataset:
+    found = find_minari_dataset(dataset_id)
+    if found is None and build and parse_local_id(dataset_id) is not None:
+        print(f"building {dataset_id} (first use), cached in {minari_root()}", file=sys.stderr)
+        # Imported here: building pulls in the behaviour policies and MuJoCo rollouts, which plain loads never need.
+        importlib.import_module("raorl.data.build").build_dataset(dataset_id)
+        found = find_minari_dataset(dataset_id)
+        if found is None:
+            raise DatasetError(f"{dataset_id}: built, but no dataset appeared in {minari_root() / dataset_id}")
+    if found is None and download:
+        found = download_minari(dataset_id)
+    if found is None:
+        hint = "pass download=True (--download) to fetch a Minari id" if parse_local_id(dataset_id) is None \
+            else "pass build=True to build it"
+        raise _unknown(dataset_id, f"{hint}; Minari root: {minari_root()}")
+    return read_minari(found, name=dataset_id)
+
+
+def load(name_or_path: str | Path, download: bool = False, build: bool = True) -> TransitionDataset:
+    """Load a dataset by path or id (resolution order in the module docstring) as a :class:`TransitionDataset`.
+
+    Raises :class:`DatasetError`, naming the file and the field, for every kind of bad input.
+    """
+    text = str(name_or_path)
+    path = Path(text).expanduser()
+    if path.is_file():
+        if path.suffix.lower() not in HDF5_SUFFIXES:
+            raise DatasetError(f"{path}: not a dataset file (expected {' or '.join(HDF5_SUFFIXES)}, or a Minari folder)")
+        return read_d4rl(path, name=text)
+    if path.is_dir():
+        if data_dir(path) is None:
+            raise DatasetError(f"{path}: folder holds no Minari dataset (expected data/metadata.json)")
+        return read_minari(path, name=text)
+    if isinstance(name_or_path, Path) or path.suffix.lower() in HDF5_SUFFIXES:
+        raise DatasetError(f"{path}: file not found")
+    if "/" in text:
+        return _load_minari_id(text, download, build)
+    found = find_d4rl_file(text)
+    if found is None:
+        raise _unknown(text, f"a D4RL file goes in {d4rl_dir() / d4rl_file_names(text)[0]} (D4RL_DATASET_DIR)")
+    return read_d4rl(found, name=text)

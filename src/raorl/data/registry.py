@@ -56,14 +56,26 @@ def family_of(name: str) -> str | None:
     return next((family for family in REF_SCORES if family in tokens), None)
 
 
+SMALL_SUFFIX = "-small"
+"""Marks the reduced variant of a locally built dataset (every step budget / 10): raorl/hopper/medium-small-v0."""
+
+
 def local_dataset_ids() -> list[str]:
-    """Every locally buildable dataset id, ``raorl/<family>/<level>-v0``."""
-    return [f"raorl/{family}/{level}-v0" for family in LOCAL_TASKS for level in LEVELS]
+    """Every locally buildable dataset id, ``raorl/<family>/<level>[-small]-v0``."""
+    return [
+        f"raorl/{family}/{level}{suffix}-v0"
+        for family in LOCAL_TASKS
+        for suffix in ("", SMALL_SUFFIX)
+        for level in LEVELS
+    ]
 
 
 def parse_local_id(dataset_id: str) -> tuple[str, str] | None:
-    """(family, level) of a locally buildable id such as 'raorl/hopper/medium-replay-v0', else None."""
-    match = re.fullmatch(r"raorl/([a-z0-9]+)/([a-z\-]+)-v0", dataset_id)
+    """(family, level) of a locally buildable id such as 'raorl/hopper/medium-replay-v0', else None.
+
+    The reduced variant ('raorl/hopper/medium-replay-small-v0') gives the same pair.
+    """
+    match = re.fullmatch(r"raorl/([a-z0-9]+)/([a-z\-]+?)(?:-small)?-v0", dataset_id)
     if match is None or match[1] not in LOCAL_TASKS or match[2] not in LEVELS:
         return None
     return match[1], match[2]

@@ -1,0 +1,246 @@
+"""TD3+BC (Fujimoto & Gu 2021) and the TD3-family update that ReBRAC reuses, with the RAORL target.
+
+One update (CORL's order): the critics regress on the TD3 target with target policy smoothing,
+r + gamma * (1 - d) * min_i Q'_i(s', a~'), a~' = clip(pi'(s') + clip(noise), -1, 1); every
+``policy_freq``-th update (update counter % policy_freq == 0, counted from 0) the actor takes one
+step on its loss against the freshly updated critics and both target networks move by Polyak
+averaging. With the adversary enabled the next-state value is the relaxed mixture of Eq. 7, the
+value pushed down being min_i Q'_i(s', a~'(s')) with the same smoothing noise as the clean term.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import jax
+import jax.numpy as jnp
+import optax
+from flax import struct
+
+from raorl import adversary, losses
+from raorl.adversary import AdversaryConfig
+from raorl.algos.common import network_obs, observation_fields
+from raorl.networks import CriticEnsemble, DeterministicActor
+
+if TYPE_CHECKING:
+    from raorl.data import Batch
+
+ActorObjective = Callable[[jax.Array, jax.Array, jax.Array], jax.Array]
+"""(Q of every critic at (s, pi(s)) (num_critics, B), pi(s), dataset actions) -> scalar actor loss."""
+
+
+@dataclass(frozen=True)
+class TD3Base:
+    """Fields shared by the TD3 family (TD3+BC, ReBRAC); the defaults are TD3+BC's (CORL)."""
+
+    adversary: AdversaryConfig = AdversaryConfig()
+    """The relaxed state adversary (RAORL); adversary.enabled=False is the base algorithm."""
+    hidden_dims: tuple[int, ...] = (256, 256)
+    """Hidden layer widths of the actor and of every critic."""
+    actor_lr: float = 3e-4
+    """Adam learning rate of the actor."""
+    critic_lr: float = 3e-4
+    """Adam learning rate of the critics."""
+    batch_size: int = 256
+    """Minibatch size (used by the train loop)."""
+    gamma: float = 0.99
+    """Discount factor."""
+    tau: float = 5e-3
+    """Polyak rate of the target actor and critics (applied on actor updates)."""
+    policy_noise: float = 0.2
+    """Std of the target policy smoothing noise."""
+    noise_clip: float = 0.5
+    """Clip of the target policy smoothing noise."""
+    policy_freq: int = 2
+    """One actor and target update every policy_freq critic updates."""
+    num_critics: int = 2
+    """Size of the critic ensemble (the target is the minimum over it)."""
+    critic_layer_norm: bool = False
+    """LayerNorm after every hidden layer of the critics."""
+    normalize_states: bool = True
+    """The train loop normalises states with the dataset's mean and std."""
+    normalize_reward: bool = False
+    """Divide rewards by (max - min episode return) / 1000 before reward_scale and reward_bias."""
+    reward_scale: float = 1.0
+    """Rewards become r * reward_scale + reward_bias (after the optional normalisation)."""
+    reward_bias: float = 0.0
+    """Added to every reward after reward_scale (AntMaze: -1)."""
+    total_steps: int = 1_000_000
+    """Length of the run in updates, set by the train loop (only IQL's actor schedule uses it)."""
+
+
+@dataclass(frozen=True)
+class Config(TD3Base):
+    """TD3+BC (Fujimoto & Gu 2021) with CORL's hyperparameters; per-dataset values in configs/td3bc/."""
+
+    td3_alpha: float = 2.5
+    """TD3+BC's alpha: the actor maximises (alpha / mean|Q|) * Q - ||pi(s) - a||^2 (Eq. 3)."""
+
+
+class State(struct.PyTreeNode):
+    """Everything a TD3-family update changes, plus the observation statistics it needs."""
+
+    actor: Any
+    actor_target: Any
+    critic: Any
+    critic_target: Any
+    actor_opt: Any
+    critic_opt: Any
+    step: jax.Array
+    """Updates done so far; the actor moves when step % policy_freq == 0."""
+    key: jax.Array
+    obs_mean: jax.Array
+    obs_std: jax.Array
+    adv_eps: jax.Array
+    """Adversary radius per state dimension in network units."""
+    adv_low: jax.Array
+    adv_high: jax.Array
+    """Dataset observation range in network units (infinite unless given; used by clip_to_data)."""
+    act_dim: int = struct.field(pytree_node=False)
+
+
+def networks(act_dim: int, cfg: TD3Base) -> tuple[DeterministicActor, CriticEnsemble]:
+    return DeterministicActor(act_dim, cfg.hidden_dims), CriticEnsemble(cfg.hidden_dims, cfg.critic_layer_norm, cfg.num_critics)
+
+
+def init(
+    key: jax.Array,
+    obs_dim: int,
+    act_dim: int,
+    cfg: TD3Base,
+    obs_mean: Any,
+    obs_std: Any,
+    state_diff: Any,
+    obs_bounds: tuple[Any, Any] | None = None,
+) -> State:
+    """Fresh networks (targets equal to the online networks, as in CORL) and optimiser states."""
+    actor, critic = networks(act_dim, cfg)
+    k_actor, k_critic, key = jax.random.split(key, 3)
+    obs, act = jnp.zeros((1, obs_dim)), jnp.zeros((1, act_dim))
+    actor_params = actor.init(k_actor, obs)
+    critic_params = critic.init(k_critic, obs, act)
+    return State(
+        actor=actor_params,
+        actor_target=actor_params,
+        critic=critic_params,
+        critic_target=critic_params,
+        actor_opt=optax.adam(cfg.actor_lr).init(actor_params),
+        critic_opt=optax.adam(cfg.critic_lr).init(critic_params),
+        step=jnp.zeros((), jnp.int32),
+        key=key,
+        **observation_fields(cfg.adversary, cfg.normalize_states, obs_mean, obs_std, state_diff, obs_bounds),
+        act_dim=act_dim,
+    )
+
+
+def td3_update(
+    state: State, batch: Batch, cfg: TD3Base, actor_objective: ActorObjective, critic_bc: float
+) -> tuple[State, dict[str, jax.Array]]:
+    """One TD3-family update; ``critic_bc`` > 0 adds ReBRAC's next-action penalty to the target.
+
+    Target (ReBRAC Eq. 4 with RAORL's Eq. 7): r + gamma (1 - d) relax(Q'(s', a~) - beta ||a~ - a'||^2,
+    Q'(adv(s'), a~_adv) - beta ||a~_pen - a'||^2, alpha) with a~_adv and a~_pen chosen by
+    ``cfg.adversary.action`` and ``penalty_at``.
+    """
+    actor, critic = networks(state.act_dim, cfg)
+    adv_cfg = cfg.adversary
+    # the same three-way split with the adversary on or off keeps the two runs on the same noise
+    key, k_noise, k_adv = jax.random.split(state.key, 3)
+    noise = losses.target_policy_noise(k_noise, batch.actions.shape, cfg.policy_noise, cfg.noise_clip)
+
+    def target_q(s: jax.Array, a: jax.Array) -> jax.Array:
+        return critic.apply(state.critic_target, s, a).min(0)
+
+    def value_fn(s: jax.Array) -> tuple[jax.Array, jax.Array]:
+        a = jnp.clip(actor.apply(state.actor_target, s) + noise, -1.0, 1.0)
+        return target_q(s, a), a
+
+    def penalised(q: jax.Array, a: jax.Array) -> jax.Array:
+        return q - critic_bc * losses.bc_penalty(a, batch.next_actions) if critic_bc else q
+
+    if adv_cfg.enabled:
+        bounds = (state.adv_low, state.adv_high)
+        adv_obs, q_clean, a_clean = adversary.perturb_and_value(
+            k_adv, batch.next_observations, value_fn, state.adv_eps, adv_cfg, bounds
+        )
+        if adv_cfg.action == "clean":
+            q_adv, a_adv = target_q(adv_obs, a_clean), a_clean
+        else:
+            q_adv, a_adv = value_fn(adv_obs)
+        clean_v = penalised(q_clean, a_clean)
+        adv_v = penalised(q_adv, a_clean if adv_cfg.penalty_at == "clean" else a_adv)
+        next_v = adversary.relax(clean_v, adv_v, adv_cfg.alpha)
+    else:
+        clean_v = next_v = penalised(*value_fn(batch.next_observations))
+    target = batch.rewards + cfg.gamma * (1.0 - batch.dones) * next_v
+
+    def critic_loss(params: Any) -> tuple[jax.Array, jax.Array]:
+        q = critic.apply(params, batch.observations, batch.actions)
+        return losses.ensemble_mse(q, target).sum(), q
+
+    (c_loss, q), c_grads = jax.value_and_grad(critic_loss, has_aux=True)(state.critic)
+    c_updates, critic_opt = optax.adam(cfg.critic_lr).update(c_grads, state.critic_opt, state.critic)
+    critic_params = optax.apply_updates(state.critic, c_updates)
+
+    def actor_loss(params: Any) -> tuple[jax.Array, jax.Array]:
+        pi = actor.apply(params, batch.observations)
+        return actor_objective(critic.apply(critic_params, batch.observations, pi), pi, batch.actions), pi
+
+    (a_loss, pi), a_grads = jax.value_and_grad(actor_loss, has_aux=True)(state.actor)
+    a_updates, actor_opt = optax.adam(cfg.actor_lr).update(a_grads, state.actor_opt, state.actor)
+    actor_params = optax.apply_updates(state.actor, a_updates)
+
+    # Under the train loop's vmap a lax.cond on the step would run both branches anyway, so the
+    # actor step is always computed and kept only on delayed-update steps.
+    do_actor = state.step % cfg.policy_freq == 0
+
+    def keep_if(new: Any, old: Any) -> Any:
+        return jax.tree_util.tree_map(lambda n, o: jnp.where(do_actor, n, o), new, old)
+
+    new_state = state.replace(
+        actor=keep_if(actor_params, state.actor),
+        actor_opt=keep_if(actor_opt, state.actor_opt),
+        actor_target=keep_if(optax.incremental_update(actor_params, state.actor_target, cfg.tau), state.actor_target),
+        critic=critic_params,
+        critic_opt=critic_opt,
+        critic_target=keep_if(optax.incremental_update(critic_params, state.critic_target, cfg.tau), state.critic_target),
+        step=state.step + 1,
+        key=key,
+    )
+    metrics = {
+        "critic_loss": c_loss,
+        "actor_loss": a_loss,
+        "q_mean": q.min(0).mean(),
+        "target_mean": target.mean(),
+        "bc_mse": losses.bc_penalty(pi, batch.actions).mean(),
+        "adv_value_drop": (clean_v - next_v).mean(),
+    }
+    return new_state, metrics
+
+
+def update(state: State, batch: Batch, cfg: Config) -> tuple[State, dict[str, jax.Array]]:
+    """One TD3+BC update: actor loss on the first critic (Fujimoto & Gu 2021, Eq. 3), plain TD3 target."""
+
+    def objective(q: jax.Array, pi: jax.Array, data_actions: jax.Array) -> jax.Array:
+        return losses.td3bc_actor_loss(q[0], pi, data_actions, cfg.td3_alpha)
+
+    return td3_update(state, batch, cfg, objective, critic_bc=0.0)
+
+
+def act(state: State, raw_obs: jax.Array, cfg: TD3Base) -> jax.Array:
+    """Deterministic action pi(s) for raw observations."""
+    actor, _ = networks(state.act_dim, cfg)
+    return actor.apply(state.actor, network_obs(raw_obs, state.obs_mean, state.obs_std))
+
+
+def q_value(state: State, raw_obs: jax.Array, action: jax.Array, cfg: TD3Base) -> jax.Array:
+    """min_i Q_i(s, a) of the online critics for raw observations, shape (B,)."""
+    _, critic = networks(state.act_dim, cfg)
+    return critic.apply(state.critic, network_obs(raw_obs, state.obs_mean, state.obs_std), action).min(0)
+
+
+def actor_params(state: State) -> Any:
+    """The actor's flax variables (what export saves)."""
+    return state.actor

@@ -1,0 +1,8 @@
+# ReBRAC on walker2d: CORL's tuned (actor_bc, critic_bc) per level (configs/offline/rebrac/walker2d/).
+defaults: {actor_bc: 0.05, critic_bc: 0.1}
+levels:
+  random: {actor_bc: 0.01, critic_bc: 0.0}
+  medium: {actor_bc: 0.05, critic_bc: 0.1}
+  expert: {actor_bc: 0.01, critic_bc: 0.5}
+  medium-replay: {actor_bc: 0.05, critic_bc: 0.01}
+  medium-expert: {actor_bc: 0.01, critic_bc: 0.01}

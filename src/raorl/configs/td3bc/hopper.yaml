@@ -1,0 +1,2 @@
+# TD3+BC on hopper: the Config defaults (CORL / Fujimoto & Gu 2021) for every level.
+defaults: {}

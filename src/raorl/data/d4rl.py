@@ -1,0 +1,150 @@
+"""Reader for D4RL hdf5 files (Fu et al., 2020), following ``d4rl.qlearning_dataset``.
+
+File layout: flat arrays ``observations (N, d)``, ``actions (N, a)``, ``rewards (N,)``,
+``terminals (N,)``, ``timeouts (N,)`` and optionally ``next_observations (N, d)``; anything else
+(``infos/*``, ``metadata/*``) is ignored. An episode ends at a row whose terminal or timeout flag is set.
+
+Transition convention:
+
+* Without ``next_observations`` (the D4RL v2 MuJoCo files) we do exactly what
+  ``d4rl.qlearning_dataset(env)`` does with its default ``terminate_on_end=False``: the next state
+  of row ``i`` is row ``i + 1``; a row flagged as a timeout has no successor in the file and is
+  dropped, and so is the file's last row. Terminal rows are kept (their next state, the following
+  episode's first row, is masked by the terminal flag in every Bellman target). Results are
+  therefore comparable with CORL and other code built on ``qlearning_dataset``.
+* With ``next_observations`` every row is a complete transition and is kept, timeouts included:
+  the successor is known, so there is no reason to drop it (``qlearning_dataset`` ignores this key).
+
+The last kept transition of an episode that did not end in a terminal state gets ``timeouts = 1``
+(time limit, or the data simply stopping); where a row is flagged both terminal and timeout, the
+terminal wins.
+
+Names: ``hopper-medium-replay-v2`` is looked up as ``hopper_medium_replay-v2.hdf5`` (D4RL's own
+file name, the last part of its download URL) and then as ``hopper-medium-replay-v2.hdf5``, in
+``$D4RL_DATASET_DIR`` (which D4RL itself honours) or ``~/.d4rl/datasets``.
+
+Environment: D4RL's v2 MuJoCo data was collected on the gym v3 tasks, whose observation and
+action sizes are the same as Gymnasium's v5 Hopper (11, 3), HalfCheetah (17, 6) and Walker2d (17, 6),
+so those families map to the v5 tasks of ``registry.LOCAL_TASKS``; other families get no env_id.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+
+from raorl.data.dataset import (
+    DatasetError,
+    TransitionDataset,
+    fail,
+    first_bad_row,
+    lookup,
+    next_actions_within,
+    open_hdf5,
+    read_array,
+    source_key,
+)
+from raorl.data.registry import LOCAL_TASKS, REF_SCORES, family_of
+
+REQUIRED_KEYS = ("observations", "actions", "rewards", "terminals", "timeouts")
+
+
+def d4rl_dir() -> Path:
+    """D4RL's dataset folder: ``$D4RL_DATASET_DIR``, default ``~/.d4rl/datasets``."""
+    return Path(os.environ.get("D4RL_DATASET_DIR", Path.home() / ".d4rl" / "datasets")).expanduser()
+
+
+def d4rl_file_names(name: str) -> list[str]:
+    """Candidate file names for a D4RL id: D4RL's own ('hopper_medium-v2.hdf5'), then '<name>.hdf5'."""
+    match = re.fullmatch(r"(.+)-(v\d+)", name)
+    own = [f"{match[1].replace('-', '_')}-{match[2]}.hdf5"] if match else []
+    return [*own, f"{name}.hdf5"]
+
+
+def find_d4rl_file(name: str) -> Path | None:
+    """The local file holding D4RL dataset ``name``, or None."""
+    return next((p for n in d4rl_file_names(name) if (p := d4rl_dir() / n).is_file()), None)
+
+
+def local_d4rl_names() -> list[str]:
+    """D4RL ids of the files present in :func:`d4rl_dir` ('hopper_medium-v2.hdf5' -> 'hopper-medium-v2')."""
+    root = d4rl_dir()
+    return sorted(p.stem.replace("_", "-") for p in root.glob("*.hdf5")) if root.is_dir() else []
+
+
+def _flags(raw: np.ndarray, key: str, source: Path) -> np.ndarray:
+    if not np.all((raw == 0) | (raw == 1)):
+        raise fail(source, key, "flags must be 0/1 (or booleans)")
+    return raw.astype(bool)
+
+
+def _read_raw(path: Path) -> dict[str, np.ndarray]:
+    with open_hdf5(path) as f:
+        raw = {key: read_array(f, key, path) for key in REQUIRED_KEYS}
+        if lookup(f, "next_observations", path) is not None:
+            raw["next_observations"] = read_array(f, "next_observations", path)
+    for key in ("rewards", "terminals", "timeouts"):
+        # D4RL's own get_dataset accepts (N, 1) columns for these.
+        if raw[key].ndim == 2 and raw[key].shape[1] == 1:
+            raw[key] = raw[key][:, 0]
+    n = raw["observations"].shape[0] if raw["observations"].ndim else 0
+    if n == 0:
+        raise fail(path, "observations", f"expected a non-empty (N, obs_dim) array, got shape {raw['observations'].shape}")
+    for key, value in raw.items():
+        if value.ndim == 0 or value.shape[0] != n:
+            raise fail(path, key, f"has {value.shape[0] if value.ndim else 0} rows but 'observations' has {n}")
+        if value.dtype.kind == "f" and (row := first_bad_row(value)) is not None:
+            raise fail(path, key, f"NaN or inf at row {row}")
+    return raw
+
+
+def read_d4rl(path: str | Path, name: str | None = None) -> TransitionDataset:
+    """Load a D4RL-layout hdf5 file as transitions (see the module docstring for the convention)."""
+    path = Path(path)
+    if not path.is_file():
+        raise DatasetError(f"{path}: file not found")
+    key = source_key(path)
+    raw = _read_raw(path)
+    obs = raw["observations"]
+    terminal = _flags(raw["terminals"], "terminals", path)
+    timeout = _flags(raw["timeouts"], "timeouts", path)
+    n = obs.shape[0]
+    if "next_observations" in raw:
+        keep = np.ones(n, dtype=bool)
+    else:
+        keep = ~timeout
+        keep[-1] = False
+    idx = np.flatnonzero(keep)
+    if idx.size == 0:
+        raise fail(path, "timeouts", "no transitions left after dropping the rows without a successor")
+    # Episode number of every raw row: it changes after each terminal or timeout row.
+    episode = np.concatenate([[0], np.cumsum(terminal | timeout)[:-1]])[idx]
+    ends = np.append(np.flatnonzero(np.diff(episode)) + 1, idx.size).astype(np.int64)
+    next_obs = raw["next_observations"][idx] if "next_observations" in raw else obs[idx + 1]
+    actions = raw["actions"][idx]
+    terminals = terminal[idx]
+    timeouts = np.zeros(idx.size, dtype=bool)
+    timeouts[ends - 1] = ~terminals[ends - 1]
+    label = name if name is not None else str(path)
+    family = family_of(Path(label).name)
+    ref = REF_SCORES.get(family) if family else None
+    return TransitionDataset(
+        observations=obs[idx],
+        actions=actions,
+        rewards=raw["rewards"][idx],
+        next_observations=next_obs,
+        next_actions=next_actions_within(actions, ends),
+        terminals=terminals,
+        timeouts=timeouts,
+        episode_starts=np.concatenate([[0], ends[:-1]]).astype(np.int64),
+        episode_ends=ends,
+        env_id=LOCAL_TASKS.get(family) if family else None,
+        ref_min_score=ref[0] if ref else None,
+        ref_max_score=ref[1] if ref else None,
+        name=label,
+        source=str(path),
+        stats_key=key,
+    )

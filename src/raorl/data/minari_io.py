@@ -1,0 +1,218 @@
+"""Reader for Minari datasets (hdf5 storage) from the local Minari root.
+
+A dataset ``<namespace>/<name>-v<k>`` lives in ``<root>/<namespace>/<name>-v<k>/data/`` with a
+``metadata.json`` and a ``main_data.hdf5`` holding one group ``episode_<i>`` per episode:
+``observations (T + 1, d)`` (the reset state plus one state per step), ``actions (T, a)``,
+``rewards``, ``terminations`` and ``truncations`` (all ``(T,)``). Transition ``t`` is therefore
+``(obs[t], actions[t], rewards[t], obs[t + 1])`` and every step of every episode is kept.
+
+The file is read with h5py directly rather than through ``minari.load_dataset``: Minari decodes
+each episode into an ``EpisodeData`` (infos included) one group at a time, while the low-level
+reads here are about twice as fast on files with tens of thousands of short episodes (random data).
+Only ``download=True`` goes through Minari's own API.
+
+The root is ``$MINARI_DATASETS_PATH``, default ``~/.minari/datasets`` (Minari's own rule).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from raorl.data.dataset import (
+    DatasetError,
+    TransitionDataset,
+    fail,
+    first_bad_row,
+    next_actions_within,
+    open_hdf5,
+    read_array,
+    source_key,
+)
+from raorl.data.registry import REF_SCORES, family_of
+
+EPISODE_KEYS = ("observations", "actions", "rewards", "terminations", "truncations")
+
+
+def minari_root() -> Path:
+    """The local Minari root: ``$MINARI_DATASETS_PATH``, default ``~/.minari/datasets``."""
+    return Path(os.environ.get("MINARI_DATASETS_PATH", Path.home() / ".minari" / "datasets")).expanduser()
+
+
+def data_dir(path: Path) -> Path | None:
+    """The folder with ``metadata.json`` for a dataset folder (``<id>/``) or its ``data/`` folder, else None."""
+    return next((d for d in (path / "data", path) if (d / "metadata.json").is_file()), None)
+
+
+def find_minari_dataset(dataset_id: str) -> Path | None:
+    """The local folder of Minari dataset ``dataset_id``, or None."""
+    path = minari_root() / dataset_id
+    return path if data_dir(path) is not None else None
+
+
+def local_minari_ids() -> list[str]:
+    """Ids of the datasets present in the Minari root."""
+    root = minari_root()
+    if not root.is_dir():
+        return []
+    return sorted(p.parent.parent.relative_to(root).as_posix() for p in root.glob("**/data/metadata.json"))
+
+
+def download_minari(dataset_id: str) -> Path:
+    """Fetch a dataset with ``minari.download_dataset``; without network, say where the files must go."""
+    import minari
+
+    try:
+        minari.download_dataset(dataset_id)
+    # Minari reaches the network through several libraries, each with its own exception types.
+    except Exception as e:  # noqa: BLE001
+        raise DatasetError(
+            f"{dataset_id}: download failed ({type(e).__name__}: {e}); to use it offline, copy the dataset "
+            f"folder to {minari_root() / dataset_id} (the Minari root, set by MINARI_DATASETS_PATH)"
+        ) from e
+    found = find_minari_dataset(dataset_id)
+    if found is None:
+        raise DatasetError(f"{dataset_id}: downloaded, but no dataset appeared in {minari_root() / dataset_id}")
+    return found
+
+
+def _metadata(meta_path: Path) -> dict[str, Any]:
+    try:
+        metadata = json.loads(meta_path.read_text())
+    except (OSError, ValueError) as e:
+        raise DatasetError(f"{meta_path}: not readable JSON: {e}") from e
+    if not isinstance(metadata, dict):
+        raise DatasetError(f"{meta_path}: expected a JSON object")
+    data_format = metadata.get("data_format", "hdf5")
+    if data_format != "hdf5":
+        raise fail(meta_path, "data_format", f"{data_format!r} storage is not supported, only 'hdf5'")
+    for space in ("observation_space", "action_space"):
+        if space in metadata:
+            try:
+                kind = json.loads(metadata[space])["type"]
+            except (TypeError, ValueError, KeyError) as e:
+                raise fail(meta_path, space, f"not a serialised Gymnasium space ({e})") from e
+            if kind != "Box":
+                raise fail(meta_path, space, f"{kind} spaces are not supported, only flat Box spaces")
+    return metadata
+
+
+def _env_id(metadata: dict[str, Any], meta_path: Path) -> str | None:
+    if metadata.get("env_spec") is None:
+        return None
+    try:
+        return str(json.loads(metadata["env_spec"])["id"])
+    except (TypeError, ValueError, KeyError) as e:
+        raise fail(meta_path, "env_spec", f"not a serialised Gymnasium EnvSpec ({e})") from e
+
+
+def _episode_names(file: Any, main: Path, metadata: dict[str, Any], meta_path: Path) -> list[str]:
+    try:
+        keys = list(file.keys())
+    except (OSError, RuntimeError) as e:
+        raise DatasetError(f"{main}: cannot list the episodes, the file looks corrupt ({e})") from e
+    # h5py hands back names that are not valid UTF-8 as bytes: only a damaged file has those.
+    if bad := [k for k in keys if not isinstance(k, str)]:
+        raise DatasetError(f"{main}: group name {bad[0]!r} is not text, the file looks corrupt")
+    ids = sorted(int(m[1]) for k in keys if (m := re.fullmatch(r"episode_(\d+)", k)))
+    if not ids:
+        raise fail(main, "episode_0", "missing: the file holds no episodes")
+    expected = metadata.get("total_episodes")
+    if expected is not None and expected != len(ids):
+        raise fail(meta_path, "total_episodes", f"says {expected} but {main.name} holds {len(ids)} episodes")
+    return [f"episode_{i}" for i in ids]
+
+
+def _read_episode(file: Any, group: str, main: Path, first: dict[str, np.ndarray] | None) -> dict[str, np.ndarray]:
+    """One episode's arrays, checked against each other and against the first episode's sizes."""
+    ep = {key: read_array(file, f"{group}/{key}", main) for key in EPISODE_KEYS}
+    actions, obs = ep["actions"], ep["observations"]
+    if actions.ndim != 2 or actions.shape[0] == 0:
+        raise fail(main, f"{group}/actions", f"shape {actions.shape}, expected a non-empty (T, act_dim) array")
+    steps = actions.shape[0]
+    if obs.ndim != 2 or obs.shape[0] != steps + 1:
+        raise fail(main, f"{group}/observations", f"shape {obs.shape}, expected ({steps + 1}, obs_dim) "
+                                                   f"for an episode of {steps} steps")
+    if first is not None:
+        for key in ("observations", "actions"):
+            if ep[key].shape[1:] != first[key].shape[1:]:
+                raise fail(main, f"{group}/{key}", f"shape {ep[key].shape} differs from the first episode's {first[key].shape}")
+    for key in ("rewards", "terminations", "truncations"):
+        if ep[key].shape != (steps,):
+            raise fail(main, f"{group}/{key}", f"shape {ep[key].shape}, expected ({steps},) for {steps} actions")
+    for key in ("terminations", "truncations"):
+        flags = ep[key]
+        if not np.all((flags == 0) | (flags == 1)):
+            raise fail(main, f"{group}/{key}", "flags must be booleans")
+        if flags[:-1].any():
+            raise fail(main, f"{group}/{key}", f"set at step {int(np.argmax(flags[:-1]))}, before the episode's last step")
+    return ep
+
+
+def _check_finite(parts: list[np.ndarray], names: list[str], key: str, main: Path) -> np.ndarray:
+    """Concatenate per-episode arrays; report the episode and step of the first NaN/inf if there is one."""
+    whole = np.concatenate(parts)
+    row = first_bad_row(whole)
+    if row is not None:
+        ends = np.cumsum([len(p) for p in parts])
+        episode = int(np.searchsorted(ends, row, side="right"))
+        step = row - (int(ends[episode - 1]) if episode else 0)
+        raise fail(main, f"{names[episode]}/{key}", f"NaN or inf at step {step}")
+    return whole
+
+
+def read_minari(path: str | Path, name: str | None = None) -> TransitionDataset:
+    """Load a Minari dataset folder (``<root>/<id>`` or its ``data/`` folder) as transitions."""
+    path = Path(path)
+    data = data_dir(path)
+    if data is None:
+        raise DatasetError(f"{path}: no Minari dataset here (expected data/metadata.json)")
+    meta_path, main = data / "metadata.json", data / "main_data.hdf5"
+    metadata = _metadata(meta_path)
+    if not main.is_file():
+        raise DatasetError(f"{main}: file not found (the Minari dataset in {path} is incomplete)")
+    key = source_key(main)
+    with open_hdf5(main) as f:
+        names = _episode_names(f, main, metadata, meta_path)
+        episodes: list[dict[str, np.ndarray]] = []
+        for group in names:
+            episodes.append(_read_episode(f, group, main, episodes[0] if episodes else None))
+    columns = {k: _check_finite([ep[k] for ep in episodes], names, k, main) for k in EPISODE_KEYS}
+    lengths = np.array([ep["actions"].shape[0] for ep in episodes], dtype=np.int64)
+    ends = np.cumsum(lengths)
+    # Episode e's observations occupy rows [ends[e-1] + e, ends[e] + e] of the stacked array (T + 1 rows each).
+    rows = np.arange(int(ends[-1])) + np.repeat(np.arange(len(lengths)), lengths)
+    terminals = columns["terminations"].astype(bool)
+    timeouts = columns["truncations"].astype(bool) & ~terminals
+    # An episode stopped without either flag (collection ended mid-episode) is still cut short.
+    timeouts[ends - 1] |= ~terminals[ends - 1]
+    label = name if name is not None else str(metadata.get("dataset_id") or path)
+    family = family_of(str(metadata.get("dataset_id") or label))
+    ref = (metadata.get("ref_min_score"), metadata.get("ref_max_score"))
+    if ref[0] is None or ref[1] is None:
+        ref = REF_SCORES.get(family, (None, None)) if family else (None, None)
+    for field_name, value in zip(("ref_min_score", "ref_max_score"), ref):
+        if value is not None and not (isinstance(value, (int, float)) and np.isfinite(value)):
+            raise fail(meta_path, field_name, f"expected a finite number, got {value!r}")
+    return TransitionDataset(
+        observations=columns["observations"][rows],
+        actions=columns["actions"],
+        rewards=columns["rewards"],
+        next_observations=columns["observations"][rows + 1],
+        next_actions=next_actions_within(columns["actions"], ends),
+        terminals=terminals,
+        timeouts=timeouts,
+        episode_starts=ends - lengths,
+        episode_ends=ends,
+        env_id=_env_id(metadata, meta_path),
+        ref_min_score=None if ref[0] is None else float(ref[0]),
+        ref_max_score=None if ref[1] is None else float(ref[1]),
+        name=label,
+        source=str(main),
+        stats_key=key,
+    )

@@ -1,0 +1,184 @@
+"""make_report on hand-written result files: exact table cells, budgets, claims, figures, bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from raorl.report import PAPER_TABLE1, fmt, make_report, task_of
+from raorl.robustness import Condition, RobustnessRecord, write_results
+
+ME, MED = "raorl/hopper/medium-expert-v0", "raorl/hopper/medium-v0"
+
+
+def write_run(root: Path, name: str, dataset: str, algo: str, adversary: bool, finals: list[float],
+              steps: int = 100, last_step: int | None = None, batch: int = 256) -> Path:
+    """A run directory as raorl.train writes it: config.json and metrics.jsonl with two evaluations."""
+    run = root / "trials" / name
+    run.mkdir(parents=True)
+    config = {"train": {"dataset": dataset, "algo": algo, "adversary": adversary, "eps": None, "alpha": None,
+                        "steps": steps, "seeds": len(finals), "seed": 0, "set": []},
+              "algo": {"batch_size": batch}, "dataset": dataset, "env_id": "Hopper-v5"}
+    (run / "config.json").write_text(json.dumps(config))
+    last = steps if last_step is None else last_step
+    # the earlier evaluation is deliberately different: only the last one of each seed counts
+    rows = [{"step": last // 2, "seed": s, "score_mean": f - 30.0, "score_std": 1.0} for s, f in enumerate(finals)]
+    rows += [{"step": last, "seed": s, "score_mean": f, "score_std": 1.0} for s, f in enumerate(finals)]
+    (run / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    return run
+
+
+def write_attack(run: Path, scores: dict[float, list[float]]) -> None:
+    records = [
+        RobustnessRecord(run=run.name, run_dir=str(run), algorithm="rebrac", seed=seed, env_id="Hopper-v5",
+                         condition=Condition("min_q", eps=eps, attack_order="first", attack_steps=10), episodes=2,
+                         eval_seed=0, max_episode_steps=None, returns=(1.0, 2.0), return_mean=1.5, return_std=0.5,
+                         score_mean=score, score_std=0.0)
+        for eps, per_seed in scores.items() for seed, score in enumerate(per_seed)
+    ]
+    (run / "robustness").mkdir()
+    write_results(records, run / "robustness")
+
+
+@pytest.fixture
+def results(tmp_path: Path) -> Path:
+    root = tmp_path / "sweep"
+    raorl_me = write_run(root, "me__rebrac__raorl", ME, "rebrac", True, [101.9, 102.8, 102.2])
+    rebrac_me = write_run(root, "me__rebrac__base", ME, "rebrac", False, [100.0, 101.0, 102.0])
+    write_run(root, "med__rebrac__raorl", MED, "rebrac", True, [82.0, 82.1, 82.2])
+    write_run(root, "med__rebrac__base", MED, "rebrac", False, [85.0, 85.0, 85.0])
+    write_run(root, "me__iql__base", ME, "iql", False, [90.0, 92.0, 94.0])
+    write_run(root, "me__iql__raorl", ME, "iql", True, [95.0, 95.0, 95.0])
+    # still training: configured for 200 updates, last evaluation at 100
+    write_run(root, "me__td3bc__base", ME, "td3bc", False, [70.0, 70.0], steps=200, last_step=100)
+    write_attack(raorl_me, {0.0: [100.0] * 3, 0.05: [89.0, 90.0, 91.0], 0.1: [80.0] * 3})
+    write_attack(rebrac_me, {0.0: [100.0] * 3, 0.05: [70.0] * 3, 0.1: [60.0] * 3})
+    return root
+
+
+def row_of(text: str, first_cell: str, after: str) -> list[str]:
+    """Cells of the first table row starting with ``first_cell`` below the heading ``after``."""
+    section = text[text.index(after):]
+    line = next(ln for ln in section.splitlines() if ln.startswith(f"| {first_cell} |"))
+    return [c.strip() for c in line.strip("|").split("|")]
+
+
+def header_of(text: str, after: str) -> list[str]:
+    section = text[text.index(after):]
+    line = next(ln for ln in section.splitlines() if ln.startswith("| "))
+    return [c.strip() for c in line.strip("|").split("|")]
+
+
+def test_table1_cells_paper_columns_and_average(results: Path) -> None:
+    paths = make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    assert paths[0] == results / "report" / "report.md"
+    assert header_of(text, "## Table 1") == ["Dataset", "RAORL", "RAORL (paper)", "ReBRAC", "ReBRAC (paper)",
+                                             "TD3+BC", "TD3+BC (paper)", "IQL", "IQL (paper)"]
+    # mean ± population std over seeds of the last evaluation: 102.3 ± 0.374 and 101.0 ± 0.816
+    assert row_of(text, ME, "## Table 1") == [ME, "102.3 ± 0.4", "108.9 ± 4.2", "101.0 ± 0.8", "107.0",
+                                              "70.0 ± 0.0*", "112.2", "92.0 ± 1.6", "109.6"]
+    assert row_of(text, MED, "## Table 1") == [MED, "82.1 ± 0.1", "102.3 ± 0.4", "85.0 ± 0.0", "102.0",
+                                               "–", "99.5", "–", "66.3"]
+    # the paper columns are averaged over the datasets where we have a result: (108.9 + 102.3) / 2
+    assert row_of(text, "Average", "## Table 1") == ["Average", "92.2 (2)", "105.6 (2)", "93.0 (2)", "104.5 (2)",
+                                                     "70.0 (1)", "112.2 (1)", "92.0 (1)", "109.6 (1)"]
+    # hopper medium is listed before medium-expert, as in the paper
+    assert text.index(f"| {MED} |") < text.index(f"| {ME} |")
+
+
+def test_budget_is_read_from_the_configs(results: Path) -> None:
+    make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    table1 = text[text.index("## Table 1"):text.index("## Ablation")]
+    assert "Budgets differ between cells: 100 updates, batch 256, 3 seeds (IQL, RAORL, ReBRAC); " \
+           "200 updates, batch 256, 2 seeds (TD3+BC)." in table1
+    iql = text[text.index("## Table 2 (left)"):]
+    assert "Budget: 100 updates, batch 256, 3 seeds." in iql.split("\n\n")[1]
+
+
+def test_ablation_tables(results: Path) -> None:
+    make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    heading = "## Table 2 (left): IQL vs IQL+RA"
+    assert header_of(text, heading) == ["Dataset", "IQL", "IQL (paper)", "IQL+RA", "IQL+RA (paper)", "Δ (ours)"]
+    assert row_of(text, ME, heading) == [ME, "92.0 ± 1.6", "109.6", "95.0 ± 0.0", "112.0 ± 1.9", "+3.0"]
+    assert row_of(text, MED, "## Ablation: ReBRAC vs RAORL") == [MED, "85.0 ± 0.0", "102.0", "82.1 ± 0.1",
+                                                                "102.3 ± 0.4", "-2.9"]
+
+
+def test_robustness_table_with_paper_column(results: Path) -> None:
+    paths = make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    heading = f"## Robustness: {ME}, min_q (first order)"
+    assert header_of(text, heading) == ["eps", "RAORL", "ReBRAC", "RAORL (paper)"]
+    assert row_of(text, "0", heading) == ["0", "100.0 ± 0.0", "100.0 ± 0.0", "–"]
+    assert row_of(text, "0.05", heading) == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "61.2"]
+    assert row_of(text, "0.1", heading) == ["0.1", "80.0 ± 0.0", "60.0 ± 0.0", "41.7"]
+    assert "2 episodes per point and seed" in text[text.index(heading):]
+    assert results / "report" / "robustness" / "hopper-medium-expert-v0.png" in paths
+
+
+def test_claims_are_computed_from_the_data(results: Path) -> None:
+    make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    claims = text[text.index("## Claims"):text.index("## Table 1")]
+    # (102.3 + 82.1) / 2 = 92.2 < (101 + 85) / 2 = 93.0
+    assert "RAORL >= ReBRAC on average over datasets: **did not hold**: RAORL 92.2 vs ReBRAC 93.0 " \
+           "(mean over 2 datasets; RAORL >= ReBRAC on 1 of 2)." in claims
+    assert "IQL+RA >= IQL on average over datasets: **held**: IQL+RA 95.0 vs IQL 92.0" in claims
+    # drops from eps 0 to the mean over 0.05 and 0.1: 100 - 85 = 15 vs 100 - 65 = 35
+    assert "under the min_q (first order) attack: **held**: mean drop from the smallest radius to the mean " \
+           "over the larger ones 15.0 (RAORL) vs 35.0 (ReBRAC) over 1 dataset(s)." in claims
+
+
+def test_learning_curves_one_png_per_dataset(results: Path, tmp_path: Path) -> None:
+    paths = make_report(results, tmp_path / "elsewhere")
+    curves = sorted(p.name for p in paths if p.parent.name == "curves")
+    assert curves == ["hopper-medium-expert-v0.png", "hopper-medium-v0.png"]
+    assert all(p.stat().st_size > 1000 for p in paths)
+    assert not (results / "report").exists()
+
+
+def test_claims_not_tested_without_data(tmp_path: Path) -> None:
+    write_run(tmp_path, "only", MED, "td3bc", False, [50.0])
+    make_report(tmp_path)
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "RAORL >= ReBRAC on average over datasets: not tested" in text
+    assert "under attack: not tested (no attack results)" in text
+    assert "Budget: 100 updates, batch 256, 1 seed." in text
+
+
+def test_bad_files_name_file_and_field(tmp_path: Path) -> None:
+    run = write_run(tmp_path, "bad", MED, "rebrac", True, [50.0])
+    (run / "metrics.jsonl").write_text('{"step": 1, "seed": 0, "score_mean": 1}\n{"step": 2, "seed"\n')
+    with pytest.raises(ValueError, match=r"metrics\.jsonl:2: not a JSON object"):
+        make_report(tmp_path)
+    (run / "metrics.jsonl").write_text('{"step": 1, "seed": 0}\n')
+    with pytest.raises(ValueError, match=r"metrics\.jsonl:1: field 'score_mean' is missing"):
+        make_report(tmp_path)
+    write_run(tmp_path, "bad2", MED, "rebrac", True, [50.0])
+    cfg = json.loads((tmp_path / "trials" / "bad2" / "config.json").read_text())
+    del cfg["algo"]["batch_size"]
+    (tmp_path / "trials" / "bad2" / "config.json").write_text(json.dumps(cfg))
+    (run / "metrics.jsonl").write_text('{"step": 1, "seed": 0, "score_mean": 1}\n')
+    with pytest.raises(ValueError, match=r"bad2/config\.json: field 'algo\.batch_size' is missing"):
+        make_report(tmp_path)
+    with pytest.raises(FileNotFoundError, match="no such results directory"):
+        make_report(tmp_path / "nope")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="no run directories"):
+        make_report(empty)
+
+
+def test_paper_lookup_and_formatting() -> None:
+    assert task_of("raorl/hopper/medium-expert-v0") == ("hopper", "medium-expert")
+    assert task_of("halfcheetah-medium-replay-v2") == ("halfcheetah", "medium-replay")
+    assert task_of("/data/walker2d-medium.hdf5") == ("walker2d", "medium")
+    assert task_of("raorl/hopper/medium-small-v0") is None  # not a paper dataset
+    assert fmt(102.25, None) == "102.2" and fmt(66.1, 1.25) == "66.1 ± 1.2"
+    # the paper's nine MuJoCo rows, four methods each
+    assert len(PAPER_TABLE1) == 9 and all(set(v) == {"RAORL", "ReBRAC", "TD3+BC", "IQL"} for v in PAPER_TABLE1.values())
