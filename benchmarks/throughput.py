@@ -32,6 +32,7 @@ import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any, Literal
 
@@ -68,23 +69,28 @@ class BenchConfig:
     """Minibatch sizes to measure."""
     repeats: int = 5
     """Timed rounds; each runs every contender once, in an order rotated per round. Figures are medians."""
-    updates: int = 100
-    """Updates per timed run: the length of one train_chunk scan, and as many d3rlpy steps."""
+    updates: int = 50
+    """raorl updates per timed run: the length of one train_chunk scan."""
+    d3rlpy_updates: int = 20
+    """d3rlpy steps per timed run (each one sample_transition_batch + update, timed as a whole run)."""
     d3rlpy: bool = True
     """Also run d3rlpy's ReBRAC / TD3+BC / IQL in the same process (needs the bench extra)."""
     threads: tuple[Threads, ...] = ("all", "1")
     """Thread settings, one subprocess each: all = every core for XLA and torch (their defaults); 1 = one thread for both."""
     transitions: int = 200_000
     """Transitions in the synthetic Hopper-shaped dataset."""
+    diagnose: bool = True
+    """Add diagnostic rows: ReBRAC at the largest batch timed without train_chunk's seed vmap (see docs/performance.md)."""
     quick: bool = False
-    """Smoke-sized run: 2 rounds of 5 updates at batch 256, all cores only (overrides the four fields above it)."""
+    """Smoke-sized run: 2 rounds of 5 updates at batch 256, all cores only (overrides the fields it names)."""
     json: Path | None = None
     """Also write every measurement, per-round times included, to this JSON file."""
 
     def effective(self) -> BenchConfig:
         """The configuration actually run (``--quick`` shrinks it); validated."""
-        cfg = dataclasses.replace(self, repeats=2, updates=5, batch_sizes=(256,), threads=("all",)) if self.quick else self
-        for name in ("repeats", "updates", "transitions"):
+        cfg = dataclasses.replace(self, repeats=2, updates=5, d3rlpy_updates=5, batch_sizes=(256,),
+                                                threads=("all",)) if self.quick else self
+        for name in ("repeats", "updates", "d3rlpy_updates", "transitions"):
             if getattr(cfg, name) < 1:
                 raise ValueError(f"--{name}={getattr(cfg, name)}: must be >= 1")
         if not cfg.batch_sizes or min(cfg.batch_sizes) < 1:
@@ -111,6 +117,8 @@ class Contender:
     work: int
     flops: float | None = None
     """FLOPs of one unit of work (XLA's count for raorl, 2MKN for the matmul), None where unknown."""
+    diagnostic: bool = False
+    """A what-if row (not what users run); never used for a target."""
 
 
 @dataclass
@@ -135,7 +143,8 @@ class Measurement:
 
     def summary(self) -> dict[str, Any]:
         c = self.contender
-        out = {k: getattr(c, k) for k in ("label", "library", "algo", "batch_size", "adversary", "network", "work", "flops")}
+        out = {k: getattr(c, k) for k in ("label", "library", "algo", "batch_size", "adversary", "network", "work", "flops",
+                                               "diagnostic")}
         out.update(first_s=self.first_s, wall_s=self.wall_s, cpu_s=self.cpu_s, batch_s=self.batch_s,
                    rate=self.rate, compile_s=self.compile_s,
                    cores_busy=statistics.median(cpu / wall for cpu, wall in zip(self.cpu_s, self.wall_s)))
@@ -191,17 +200,39 @@ def synthetic_dataset(arrays: dict[str, np.ndarray]) -> TransitionDataset:
 
 
 def update_flops(algo_name: str, acfg: Any, states: Any, data: dict[str, jax.Array]) -> float:
-    """XLA's FLOP count of one compiled ``algo.update`` (one seed, one batch; sampling excluded).
+    """XLA's FLOP count of one ``algo.update`` (one seed, one batch; sampling excluded).
 
     Counted on the update alone because XLA's cost analysis counts a while loop's body once,
-    whatever its trip count, so train_chunk's own count would not scale with its length.
+    whatever its trip count, so train_chunk's own count would not scale with its length. The
+    lowered module is analysed, which skips a compile per contender; its count was within 1% of
+    the compiled module's for ReBRAC at batch 256 (docs/performance.md).
     """
     algo = algos.ALGOS[algo_name]
     state = train.slice_seed(states, 0)
     batch = train.sample_batch(jax.random.PRNGKey(0), data, acfg.batch_size)
-    cost = jax.jit(algo.update, static_argnums=2).lower(state, batch, acfg).compile().cost_analysis()
+    cost = jax.jit(algo.update, static_argnums=2).lower(state, batch, acfg).cost_analysis()
     cost = cost[0] if isinstance(cost, list) else cost
     return float(cost["flops"])
+
+
+@partial(jax.jit, static_argnames=("algo_name", "acfg", "n_updates"), donate_argnums=(0, 1))
+def chunk_without_seed_vmap(state: Any, key: jax.Array, data: dict[str, jax.Array], algo_name: str, acfg: Any,
+                            n_updates: int) -> tuple[Any, jax.Array, dict[str, jax.Array]]:
+    """Diagnostic only: train_chunk's scan for a single seed with no vmap around it.
+
+    It measures what dropping the seed axis when ``seeds == 1`` would gain (docs/performance.md);
+    the contenders that stand for raorl call train_chunk itself.
+    """
+    algo = algos.ALGOS[algo_name]
+
+    def step(carry: tuple[Any, jax.Array], _: None) -> tuple[tuple[Any, jax.Array], dict[str, jax.Array]]:
+        state, key = carry
+        key, k_batch = jax.random.split(key)
+        state, metrics = algo.update(state, train.sample_batch(k_batch, data, acfg.batch_size), acfg)
+        return (state, key), metrics
+
+    (state, key), metrics = jax.lax.scan(step, (state, key), None, length=n_updates)
+    return state, key, jax.tree_util.tree_map(jnp.mean, metrics)
 
 
 def _network(hidden: Sequence[int], critic_ln: bool, value: bool = False) -> str:
@@ -210,8 +241,11 @@ def _network(hidden: Sequence[int], critic_ln: bool, value: bool = False) -> str
 
 
 def raorl_contender(ds: TransitionDataset, algo_name: str, batch_size: int, adversary: bool, updates: int,
-                    count_flops: bool = True) -> Contender:
-    """``train_chunk`` of one seed, configured exactly as ``raorl train`` would for DATASET_ID."""
+                    count_flops: bool = True, seed_vmap: bool = True) -> Contender:
+    """``train_chunk`` of one seed, configured exactly as ``raorl train`` would for DATASET_ID.
+
+    ``seed_vmap=False`` times :func:`chunk_without_seed_vmap` instead (a diagnostic row).
+    """
     tcfg = train.TrainConfig(algo=algo_name, adversary=adversary, batch_size=batch_size)
     acfg = train.algo_config(tcfg, DATASET_ID)
     algo = algos.ALGOS[algo_name]
@@ -223,15 +257,21 @@ def raorl_contender(ds: TransitionDataset, algo_name: str, batch_size: int, adve
     carry = [jax.tree_util.tree_map(jnp.copy, states), keys]
     flops = update_flops(algo_name, acfg, carry[0], data) if count_flops else None
 
+    chunk = train.train_chunk
+    if not seed_vmap:
+        carry = [train.slice_seed(carry[0], 0), carry[1][0]]
+        chunk = chunk_without_seed_vmap
+
     def run() -> None:
-        # train_chunk donates the states and keys: keep only the returned ones
-        states, keys, metrics = train.train_chunk(carry[0], carry[1], data, algo_name, acfg, updates)
+        # both chunk functions donate the states and keys: keep only the returned ones
+        states, keys, metrics = chunk(carry[0], carry[1], data, algo_name, acfg, updates)
         jax.block_until_ready((states, keys, metrics))
         carry[:] = [states, keys]
 
     network = _network(acfg.hidden_dims, getattr(acfg, "critic_layer_norm", False), value=algo_name == "iql")
-    label = f"raorl {algo_name}{' +adv' if adversary else ''} b{batch_size}"
-    return Contender(label, "raorl", algo_name, batch_size, adversary, network, run, updates, flops)
+    label = f"raorl {algo_name}{' +adv' if adversary else ''} b{batch_size}{'' if seed_vmap else ' [no seed vmap]'}"
+    return Contender(label, "raorl", algo_name, batch_size, adversary, network, run, updates, flops,
+                     diagnostic=not seed_vmap)
 
 
 def d3rlpy_contender(buffer: Any, algo_name: str, batch_size: int, hidden: Sequence[int] | None, critic_ln: bool,
@@ -261,12 +301,25 @@ def d3rlpy_contender(buffer: Any, algo_name: str, batch_size: int, hidden: Seque
             algo.update(batch)
         return sampling
 
-    defaults = config_cls()
-    shape_src = hidden or defaults.actor_encoder_factory.hidden_units
-    ln = critic_ln if hidden is not None else defaults.critic_encoder_factory.use_layer_norm
-    network = _network(shape_src, ln, value=algo_name == "iql") + ("" if hidden is not None else " (d3rlpy defaults)")
+    network = _torch_network(algo.impl.modules) + ("" if hidden is not None else " (d3rlpy defaults)")
     label = f"d3rlpy {algo_name}{'' if hidden is not None else ' defaults'} b{batch_size}"
     return Contender(label, "d3rlpy", algo_name, batch_size, False, network, run, updates)
+
+
+def _torch_network(modules: Any) -> str:
+    """The shapes d3rlpy actually built, read off its torch modules (hidden Linear widths, LayerNorm)."""
+    import torch
+
+    def describe(module: torch.nn.Module) -> tuple[list[int], bool]:
+        linears = [m.out_features for m in module.modules() if isinstance(m, torch.nn.Linear)]
+        return linears[:-1], any(isinstance(m, torch.nn.LayerNorm) for m in module.modules())
+
+    actor, _ = describe(modules.policy)
+    critic, ln = describe(modules.q_funcs[0])
+    text = _network(actor, False).split(",")[0] + "," + _network(critic, ln).split(",")[1]
+    if hasattr(modules, "value_func"):
+        text += ", value " + _network(describe(modules.value_func)[0], False).split(",")[0].removeprefix("actor ")
+    return text
 
 
 def xla_matmul_contender() -> Contender:
@@ -339,13 +392,16 @@ def worker(cfg: BenchConfig, threads: Threads, log: Callable[[str], None]) -> di
             for adversary in (False, True):
                 log(f"[threads={threads}] building raorl {algo_name} adversary={adversary} b{batch_size}")
                 contenders.append(raorl_contender(ds, algo_name, batch_size, adversary, cfg.updates))
+                if cfg.diagnose and algo_name == "rebrac" and batch_size == max(cfg.batch_sizes):
+                    contenders.append(raorl_contender(ds, algo_name, batch_size, adversary, cfg.updates,
+                                                      seed_vmap=False))
             if buffer is not None:
                 acfg = train.algo_config(train.TrainConfig(algo=algo_name, batch_size=batch_size), DATASET_ID)
                 ln = getattr(acfg, "critic_layer_norm", False)
-                contenders.append(d3rlpy_contender(buffer, algo_name, batch_size, acfg.hidden_dims, ln, cfg.updates))
+                contenders.append(d3rlpy_contender(buffer, algo_name, batch_size, acfg.hidden_dims, ln, cfg.d3rlpy_updates))
                 if algo_name == "rebrac":
-                    contenders.append(d3rlpy_contender(buffer, algo_name, batch_size, None, False, cfg.updates))
-    log(f"[threads={threads}] {len(contenders)} contenders, {cfg.repeats} rounds of {cfg.updates} updates")
+                    contenders.append(d3rlpy_contender(buffer, algo_name, batch_size, None, False, cfg.d3rlpy_updates))
+    log(f"[threads={threads}] {len(contenders)} contenders, {cfg.repeats} rounds")
     results = measure(contenders, cfg.repeats, log)
     return {"info": info | {"loadavg_end": os.getloadavg()}, "results": [m.summary() for m in results]}
 
@@ -409,29 +465,33 @@ def report(setting: dict[str, Any], threads: Threads) -> tuple[str, list[dict[st
         share = f"{100 * r['batch_share']:.0f}%" if "batch_share" in r else "on device"
         if r["library"] in ("xla", "torch"):
             share = "-"
-        unit = "matmuls/s" if r["library"] in ("xla", "torch") else ""
-        lines.append(f"| {r['label']} | {r['network']} | {r['rate']:.1f} {unit} | {min(rates):.1f}-{max(rates):.1f} | "
+        unit = " matmuls/s" if r["library"] in ("xla", "torch") else ""
+        lines.append(f"| {r['label']} | {r['network']} | {r['rate']:.1f}{unit} | {min(rates):.1f}-{max(rates):.1f} | "
                      f"{r['compile_s']:.1f} | {gf} | {gfs} | {pct} | {r['cores_busy']:.2f} | {share} |")
     lines += ["", "| ratio (median of per-round ratios) | median | min-max |", "|---|---|---|"]
     targets: list[dict[str, Any]] = []
     for r in res:
         if r["library"] != "raorl":
             continue
-        b, algo = r["batch_size"], r["algo"]
+        b, algo, diag = r["batch_size"], r["algo"], r["diagnostic"]
+        tag = " [no seed vmap]" if diag else ""
+        if diag:
+            med, lo, hi = paired_ratio(r, by_label[r["label"].replace(tag, "")])
+            lines.append(f"| {r['label'].replace(tag, '')}: updates/s without / with the seed vmap | {med:.2f} | {lo:.2f}-{hi:.2f} |")
         if r["adversary"]:
-            base = by_label[f"raorl {algo} b{b}"]
-            med, lo, hi = paired_ratio(base, r)
-            lines.append(f"| {algo} b{b}: time with adversary / without | {med:.2f} | {lo:.2f}-{hi:.2f} |")
-            targets.append({"target": f"adversary adds <= 30% to {algo}'s update time, batch {b}, threads {threads}",
-                            "value": f"+{100 * (med - 1):.0f}%", "met": med <= 1.30})
+            med, lo, hi = paired_ratio(by_label[f"raorl {algo} b{b}{tag}"], r)
+            lines.append(f"| {algo} b{b}{tag}: time with adversary / without | {med:.2f} | {lo:.2f}-{hi:.2f} |")
+            if not diag:
+                targets.append({"target": f"adversary adds <= 30% to {algo}'s update time, batch {b}, threads {threads}",
+                                "value": f"{100 * (med - 1):+.0f}%", "met": med <= 1.30})
             continue
         for variant in ("", " defaults"):
             other = by_label.get(f"d3rlpy {algo}{variant} b{b}")
             if other is None:
                 continue
             med, lo, hi = paired_ratio(r, other)
-            lines.append(f"| raorl {algo} / d3rlpy {algo}{variant or ' (same networks)'}, b{b}: updates/s | {med:.2f} | {lo:.2f}-{hi:.2f} |")
-            if algo == "rebrac" and b == 1024:
+            lines.append(f"| raorl {algo}{tag} / d3rlpy {algo}{variant or ' (same networks)'}, b{b}: updates/s | {med:.2f} | {lo:.2f}-{hi:.2f} |")
+            if algo == "rebrac" and b == 1024 and not diag:
                 targets.append({"target": f"raorl ReBRAC >= 1.3x d3rlpy ReBRAC{variant or ' (same networks)'}, batch 1024, threads {threads}",
                                 "value": f"{med:.2f}x", "met": med >= 1.3})
     return "\n".join(lines), targets
@@ -452,7 +512,8 @@ def main(cfg: BenchConfig) -> dict[str, Any]:
            f"jax {first['jax']}, jaxlib {first['jaxlib']}, flax {first['flax']}, optax {first['optax']}, numpy {first['numpy']}"
            + (f", torch {first['torch']}, d3rlpy {first['d3rlpy']}" if "torch" in first else "") + ".",
            f"Data: synthetic Hopper-shaped ({OBS_DIM} obs, {ACT_DIM} act), {cfg.transitions:,} transitions. "
-           f"{cfg.repeats} interleaved rounds of {cfg.updates} updates per contender; raorl = train_chunk, 1 seed.", ""]
+           f"{cfg.repeats} interleaved rounds; per round and contender one train_chunk of {cfg.updates} updates (raorl, 1 seed), "
+           f"{cfg.d3rlpy_updates} d3rlpy steps, {ROOFLINE_MATMULS} chained matmuls.", ""]
     targets = []
     for threads, setting in settings.items():
         text, t = report(setting, threads)

@@ -38,6 +38,15 @@ def write_d4rl_rollouts(path: Path, env_id: str = "Hopper-v5", steps: int = 1500
     return path
 
 
+@pytest.fixture(autouse=True)
+def isolated_roots(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """Point the Minari root, D4RL's folder and the stats cache into tmp_path: nothing touches ~/."""
+    for var, sub in (("MINARI_DATASETS_PATH", "minari"), ("D4RL_DATASET_DIR", "d4rl"), ("RAORL_CACHE_DIR", "cache")):
+        (tmp_path / sub).mkdir()
+        monkeypatch.setenv(var, str(tmp_path / sub))
+    return tmp_path
+
+
 @pytest.fixture(scope="session")
 def hopper_hdf5(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A ~1.5k-transition D4RL-layout file named like a D4RL hopper dataset (so env Hopper-v5)."""

@@ -117,7 +117,7 @@ def test_robustness_table_with_paper_column(results: Path) -> None:
     assert row_of(text, "0", heading) == ["0", "100.0 ± 0.0", "100.0 ± 0.0", "–"]
     assert row_of(text, "0.05", heading) == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "61.2"]
     assert row_of(text, "0.1", heading) == ["0.1", "80.0 ± 0.0", "60.0 ± 0.0", "41.7"]
-    assert "2 episodes per point and seed" in text[text.index(heading):]
+    assert "episodes per point and seed: 2" in text[text.index(heading):]
     assert results / "report" / "robustness" / "hopper-medium-expert-v0.png" in paths
 
 
@@ -131,7 +131,7 @@ def test_claims_are_computed_from_the_data(results: Path) -> None:
     assert "IQL+RA >= IQL on average over datasets: **held**: IQL+RA 95.0 vs IQL 92.0" in claims
     # drops from eps 0 to the mean over 0.05 and 0.1: 100 - 85 = 15 vs 100 - 65 = 35
     assert "under the min_q (first order) attack: **held**: mean drop from the smallest radius to the mean " \
-           "over the larger ones 15.0 (RAORL) vs 35.0 (ReBRAC) over 1 dataset(s)." in claims
+           "over the larger ones 15.0 (RAORL) vs 35.0 (ReBRAC) over 1 dataset." in claims
 
 
 def test_learning_curves_one_png_per_dataset(results: Path, tmp_path: Path) -> None:

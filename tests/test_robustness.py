@@ -98,15 +98,15 @@ def test_an_attack_changes_returns(agent: Agent) -> None:
 
 
 def test_attack_noise_of_an_episode_depends_only_on_seed_episode_and_step(agent: Agent) -> None:
-    obs = np.random.default_rng(0).standard_normal((3, OBS_DIM)).astype(np.float32)
-    alone = rb.ObservationAttack(agent, AttackConfig("random"), 0.1, n_episodes=3, seed=7)
-    batch = rb.ObservationAttack(agent, AttackConfig("random"), 0.1, n_episodes=3, seed=7)
-    first = [batch(obs, np.array([0, 1, 2])), alone(obs[2:], np.array([2]))]
-    second = [batch(obs[1:], np.array([1, 2])), alone(obs[2:], np.array([2]))]
-    # episode 2 sees the same noise whether it runs alone or beside others, and new noise each step
-    np.testing.assert_array_equal(first[0][2], first[1][0])
-    np.testing.assert_array_equal(second[0][1], second[1][0])
-    assert not np.array_equal(first[1], second[1])
+    obs = np.random.default_rng(0).standard_normal((2, OBS_DIM)).astype(np.float32)
+    alone = rb.ObservationAttack(agent, AttackConfig("random"), 0.1, n_episodes=2, seed=7)
+    beside = rb.ObservationAttack(agent, AttackConfig("random"), 0.1, n_episodes=2, seed=7)
+    steps = [(beside(obs, np.array([0, 1])), alone(obs[1:], np.array([1]))) for _ in range(2)]
+    # episode 1 sees the same noise whether it runs alone or beside episode 0, and new noise each step
+    for with_other, on_its_own in steps:
+        np.testing.assert_array_equal(with_other[1], on_its_own[0])
+        assert not np.array_equal(with_other[1], obs[1])
+    assert not np.array_equal(steps[0][1], steps[1][1])
 
 
 # An actor and critic with a known form: pi(s) = tanh(s W), Q(s, a) = c . a + |s|^2.
@@ -312,3 +312,25 @@ def test_parallel_workers_match_the_serial_evaluation(tmp_path: Path) -> None:
     assert parallel == serial
     with pytest.raises(ValueError, match="loader"):
         evaluate_robustness(agents, out_dir=tmp_path / "x", workers=2, **sweep)
+
+
+@pytest.mark.slow  # trains a tiny run first
+def test_cli_evaluates_a_trained_run(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from raorl.cli import main
+    from raorl.train import TrainConfig, train
+
+    run = train(TrainConfig(dataset=str(hopper_hdf5), out=tmp_path / "run", steps=4, eval_every=4, eval_episodes=1,
+                            batch_size=16, seeds=2, set=("hidden_dims=[16,16]",)), progress=False).run_dir
+    agents = rb.load_agents(run)
+    assert [a.seed for a in agents] == [0, 1] and agents[0].env_id == ENV
+    out = tmp_path / "robust"
+    rc = main(["robustness", str(run), "--attack", "min_q", "--eps", "0", "0.05", "--episodes", "1",
+               "--out", str(out)])
+    assert rc == 0
+    printed = capsys.readouterr().out
+    assert "normalised score" in printed and str(out / "robustness.png") in printed
+    records = load_results([out])
+    assert sorted((r.seed, r.condition.eps) for r in records) == [(0, 0.0), (0, 0.05), (1, 0.0), (1, 0.05)]
+    # eps = 0 is the run's own clean evaluation
+    clean = run_episodes(partial(gym.make, ENV), jax.jit(agents[1].act), 1, 0).returns
+    assert [r.returns for r in records if (r.seed, r.condition.eps) == (1, 0.0)] == [tuple(clean)]

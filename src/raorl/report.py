@@ -40,7 +40,8 @@ Cell = tuple[float, float | None]
 # those the paper copied from the ReBRAC, S4RL, RAMBO and ATAC papers. (The paper prints a
 # "Mujoco Average" of 90.9 for RAORL; the mean of its nine rows is 91.1.)
 PAPER_TABLE1: dict[tuple[str, str], dict[str, Cell]] = {
-    ("halfcheetah", "medium"): {"RAORL": (66.1, 1.2), "ReBRAC": (65.5, None), "TD3+BC": (42.8, None), "IQL": (47.4, None)},
+    ("halfcheetah", "medium"): {"RAORL": (66.1, 1.2), "ReBRAC": (65.5, None), "TD3+BC": (42.8, None),
+                                "IQL": (47.4, None)},
     ("halfcheetah", "medium-replay"): {"RAORL": (51.0, 0.4), "ReBRAC": (51.0, None), "TD3+BC": (43.3, None),
                                        "IQL": (44.2, None)},
     ("halfcheetah", "medium-expert"): {"RAORL": (107.0, 3.2), "ReBRAC": (101.0, None), "TD3+BC": (97.9, None),
@@ -101,7 +102,8 @@ class Method:
         return "RAORL" if self.algo == "rebrac" else f"{base}+RA"
 
     def label(self, with_overrides: bool = False) -> str:
-        settings = [f"{k}={v:g}" for k, v in (("eps", self.eps), ("alpha", self.alpha)) if v is not None and self.adversary]
+        pairs = (("eps", self.eps), ("alpha", self.alpha)) if self.adversary else ()
+        settings = [f"{k}={v:g}" for k, v in pairs if v is not None]
         if with_overrides and self.overrides:
             settings.append(" ".join(self.overrides))
         return f"{self.base_label} ({', '.join(settings)})" if settings else self.base_label
@@ -193,7 +195,8 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
         overrides=tuple(_field(cfg, "train.set", cfg_path)),
     )
     return Run(run_dir=run_dir, dataset=str(_field(cfg, "dataset", cfg_path)), method=method,
-               steps=int(_field(cfg, "train.steps", cfg_path)), batch_size=int(_field(cfg, "algo.batch_size", cfg_path)),
+               steps=int(_field(cfg, "train.steps", cfg_path)),
+               batch_size=int(_field(cfg, "algo.batch_size", cfg_path)),
                history=tuple(rows))
 
 
@@ -255,9 +258,10 @@ def _dataset_order(dataset: str) -> tuple[int, int, str]:
 
 
 def _method_order(m: Method) -> tuple[int, int, str]:
-    names = list(TABLE1_BASES) + ["IQL+RA", "TD3+BC+RA"]
+    names = [*TABLE1_BASES, "IQL+RA", "TD3+BC+RA"]
     base = m.base_label
-    return (names.index(base) if base in names else len(names), int(m.eps is not None or m.alpha is not None), m.label(True))
+    tuned = m.eps is not None or m.alpha is not None
+    return (names.index(base) if base in names else len(names), int(tuned), m.label(True))
 
 
 @dataclass(frozen=True)
@@ -321,13 +325,14 @@ def budget_line(scores: Iterable[tuple[Method, Score]]) -> str:
             groups.setdefault((steps, batch, len(score.per_seed)), set()).add(method.label())
     if len(groups) == 1:
         (steps, batch, seeds), = groups
-        return f"Budget: {steps} updates, batch {batch}, {_seeds(seeds)}."
-    parts = [f"{s} updates, batch {b}, {_seeds(n)} ({', '.join(sorted(m))})" for (s, b, n), m in sorted(groups.items())]
+        return f"Budget: {steps} updates, batch {batch}, {_count(seeds, 'seed')}."
+    parts = [f"{s} updates, batch {b}, {_count(n, 'seed')} ({', '.join(sorted(m))})"
+             for (s, b, n), m in sorted(groups.items())]
     return "Budgets differ between cells: " + "; ".join(parts) + "."
 
 
-def _seeds(n: int) -> str:
-    return f"{n} seed{'' if n == 1 else 's'}"
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def _table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> list[str]:
@@ -398,7 +403,8 @@ def table1(scores: dict[tuple[str, Method], Score]) -> list[str]:
 def ablation(scores: dict[tuple[str, Method], Score]) -> list[str]:
     """Table 2 (left), for every base algorithm trained both with and without the adversary."""
     out = []
-    with_adv = sorted({m for _, m in scores if m.adversary and (any(k[1] == m.base for k in scores))}, key=_method_order)
+    methods = {m for _, m in scores}
+    with_adv = sorted((m for m in methods if m.adversary and m.base in methods), key=_method_order)
     for m in with_adv:
         base = m.base
         datasets = sorted({d for d, k in scores if k in (m, base)}, key=_dataset_order)
@@ -452,7 +458,8 @@ def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, 
     episodes = {}
     for run, rec in pairs:
         episodes.setdefault((run.dataset, rec.condition.label), set()).add(rec.episodes)
-    for (dataset, label), curves in sorted(robustness_curves(pairs).items(), key=lambda kv: (_dataset_order(kv[0][0]), kv[0][1])):
+    ordered = sorted(robustness_curves(pairs).items(), key=lambda kv: (_dataset_order(kv[0][0]), kv[0][1]))
+    for (dataset, label), curves in ordered:
         methods = sorted(curves, key=_method_order)
         paper_col = label.startswith("min_q") and task_of(dataset) == PAPER_ATTACK_DATASET and any(
             m.base_label == "RAORL" for m in methods)
@@ -461,12 +468,12 @@ def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, 
         xs = sorted({x for c in curves.values() for x in c.points})
         rows = []
         for x in xs:
-            row = [f"{x:g}"] + [fmt(c.mean(x), c.std(x)) if x in c.points else DASH for c in (curves[m] for m in methods)]
+            row = [f"{x:g}", *(fmt(c.mean(x), c.std(x)) if x in c.points else DASH for c in map(curves.get, methods))]
             if paper_col:
                 row.append(fmt(PAPER_ATTACK_RAORL[x], None) if x in PAPER_ATTACK_RAORL else DASH)
             rows.append(row)
         cells = [(m, scores[(dataset, m)]) for m in methods if (dataset, m) in scores]
-        eps_note = f"{', '.join(str(e) for e in sorted(episodes[(dataset, label)]))} episodes per point and seed"
+        eps_note = f"episodes per point and seed: {', '.join(str(e) for e in sorted(episodes[(dataset, label)]))}"
         out += [f"## Robustness: {dataset}, {label}", "", f"{budget_line(cells) if cells else ''} Normalised score, "
                 f"mean ± std over seeds; {eps_note}.".strip(), "", *_table(header, rows), ""]
     return out
@@ -505,7 +512,7 @@ def claims(scores: dict[tuple[str, Method], Score], pairs: Sequence[tuple[Run, A
             wins = sum(scores[(d, a)].mean >= scores[(d, b)].mean for d in both)
             verdict = "held" if ma >= mb else "did not hold"
             lines.append(f"- {what}: **{verdict}**: {a.label()} {ma:.1f} vs {b.label()} {mb:.1f} (mean over "
-                         f"{len(both)} datasets; {a.label()} >= {b.label()} on {wins} of {len(both)}).")
+                         f"{_count(len(both), 'dataset')}; {a.label()} >= {b.label()} on {wins} of {len(both)}).")
         if not tested:
             lines.append(f"- {what}: not tested (no dataset has both).")
     curves = robustness_curves(pairs)
@@ -526,8 +533,8 @@ def claims(scores: dict[tuple[str, Method], Score], pairs: Sequence[tuple[Run, A
         da, db = (float(np.mean([d[i] for d in drops])) for i in (0, 1))
         verdict = "held" if da <= db else "did not hold"
         lines.append(f"- {what}: **{verdict}**: mean drop from the smallest radius to the mean over the larger ones "
-                     f"{da:.1f} (RAORL) vs {db:.1f} (ReBRAC) over {len(drops)} dataset(s).")
-    return lines + [""]
+                     f"{da:.1f} (RAORL) vs {db:.1f} (ReBRAC) over {_count(len(drops), 'dataset')}.")
+    return [*lines, ""]
 
 
 # --------------------------------------------------------------------------- figures

@@ -2,7 +2,7 @@
 
 Two families of perturbation, each swept over a grid of magnitudes, for every seed of every run:
 
-* **Observation attacks** (RORL's evaluation protocol, Yang et al. 2022, Section 5.3 and their
+* **Observation attacks** (RORL's evaluation protocol, Yang et al. 2022, and their
   ``attackers/attacker.py``). At every step the raw observation ``s`` is replaced by an ``s~`` in
   the L-inf ball ``|s~ - s| <= eps * std`` (``std`` = the dataset's per-dimension state std):
 
@@ -22,17 +22,17 @@ Two families of perturbation, each swept over a grid of magnitudes, for every se
   would never move.
 
   Randomness is reproducible: the key of episode ``i`` at time step ``t`` is
-  ``fold_in(fold_in(key(seed), i), t)``, so an episode's attacked trajectory depends neither on
-  the other episodes in the batch nor on eps (the same uniform draws are rescaled, which gives
+  ``fold_in(fold_in(key(seed), i), t)``, so the noise an episode meets depends neither on the
+  other episodes in the batch nor on eps (the same uniform draws are rescaled, which gives
   common random numbers along an eps curve and across agents).
 
-* **Changed dynamics** (RAPPO's protocol, Lien et al. 2023, Section 6): the simulator's body
+* **Changed dynamics** (RAPPO's protocol, Lien et al. 2023): the simulator's body
   masses (``model.body_mass``), friction coefficients (``model.geom_friction``) or gravity
   (``model.opt.gravity``) are set to ``ratio x`` their nominal values, one factor at a time, or
   on a mass x friction grid. All three friction columns (sliding, torsional, rolling) are scaled,
-  as RAPPO rescales each geom's whole friction vector; the v5 locomotion tasks use condim-3
-  contacts, in which only the sliding coefficient acts, so this equals scaling the sliding column.
-  Only ``body_mass`` is scaled (not ``body_inertia``), as in RAPPO and RARL.
+  as RAPPO's evaluation code writes each geom's whole friction vector; the v5 locomotion tasks use
+  condim-3 contacts, in which only the sliding coefficient acts, so this equals scaling the sliding
+  column. Only ``body_mass`` is scaled (not ``body_inertia``), as in RAPPO's code.
 
 Results are appended point by point to ``points.jsonl`` in the output directory, so an interrupted
 evaluation restarted with the same directory computes only the missing points; ``results.json`` and
@@ -47,11 +47,11 @@ import json
 import math
 import multiprocessing
 import os
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import gymnasium as gym
 import jax
@@ -110,6 +110,37 @@ class Agent:
 
 AgentLoader = Callable[[str, int], Agent]
 """(run_dir, seed) -> Agent; must be a module-level function so spawned workers can unpickle it."""
+
+
+def load_agents(run_dir: str | Path) -> list[Agent]:
+    """Every seed of a run written by ``raorl train``, as robustness agents.
+
+    The attack ball is scaled by the training dataset's raw state std, which ``raorl train``
+    records in the run's config.json.
+    """
+    from raorl.train import load_run
+
+    run = load_run(run_dir)
+    config = run.config
+    obs_std = np.asarray(config["obs_std"], np.float32)
+    agents = []
+    for k, seed in enumerate(run.seeds):
+        state = run.state(k)
+        agents.append(Agent(
+            name=Path(run_dir).name, algo=config["train"]["algo"], seed=seed,
+            act=partial(run.algo.act, state, cfg=run.acfg), q=partial(run.algo.q_value, state, cfg=run.acfg),
+            env_id=config["env_id"], ref_min=config["ref_min_score"], ref_max=config["ref_max_score"],
+            obs_std=obs_std, run_dir=str(run_dir),
+        ))
+    return agents
+
+
+def load_agent(run_dir: str, seed: int) -> Agent:
+    """The agent of one seed of a run: the loader spawned workers use."""
+    agents = {a.seed: a for a in load_agents(run_dir)}
+    if seed not in agents:
+        raise ValueError(f"{run_dir}: no seed {seed} in this run (seeds: {sorted(agents)})")
+    return agents[seed]
 
 
 @dataclass(frozen=True)
@@ -736,3 +767,54 @@ def plot_mass_friction_heatmap(results: Iterable[RobustnessRecord | str | Path],
     fig.colorbar(image, ax=list(axes), label="normalised score")
     fig.savefig(out_png, dpi=120)
     return fig
+
+
+# --------------------------------------------------------------------------- command line
+
+
+class RobustnessOptions(Protocol):
+    """What ``raorl robustness`` parses (raorl.cli.RobustnessArgs)."""
+
+    runs: Sequence[Path]
+    attack: str | None
+    eps: Sequence[float]
+    attack_steps: int
+    attack_order: str
+    dynamics: str | None
+    ratios: Sequence[float]
+    episodes: int
+    seed: int
+    out: Path
+    workers: int
+
+
+def run_robustness_cli(args: RobustnessOptions) -> Iterator[str]:
+    """``raorl robustness``: evaluate the runs, write results and a plot, yield the lines to print.
+
+    The plot covers every point in the output directory, so sweeps of several invocations (e.g.
+    a RAORL run and a ReBRAC run evaluated one after the other) end up in one figure.
+    """
+    attack = None if args.attack in (None, "none") else args.attack
+    agents = [agent for run_dir in args.runs for agent in load_agents(run_dir)]
+    records = evaluate_robustness(
+        agents, attack=attack, eps=args.eps if attack else None, dynamics=args.dynamics,
+        ratios=args.ratios if args.dynamics else None, episodes=args.episodes, seed=args.seed, out_dir=args.out,
+        workers=args.workers, attack_steps=args.attack_steps, attack_order=args.attack_order, loader=load_agent,
+    )
+    out = Path(args.out)
+    for run_records in _group(records, lambda r: r.run_dir).values():
+        n_seeds = len({r.seed for r in run_records})
+        yield f"{run_records[0].run} ({run_records[0].condition.label}, {n_seeds} seed(s)):"
+        for condition, cell in _group(run_records, lambda r: r.condition).items():
+            scores = np.array([r.score_mean for r in cell])
+            where = (f"mass {condition.mass_ratio:g} friction {condition.friction_ratio:g}"
+                     if condition.magnitude is None else f"{condition.magnitude:g}")
+            yield f"  {where}: normalised score {scores.mean():.1f} ± {scores.std():.1f} over seeds"
+    if args.dynamics == "mass_friction":
+        png = out / "mass_friction.png"
+        plot_mass_friction_heatmap([out], png)
+    else:
+        png = out / "robustness.png"
+        plot_robustness([out], png)
+    yield f"results: {out / RESULTS_JSON}, {out / RESULTS_CSV}"
+    yield f"plot: {png}"

@@ -133,6 +133,8 @@ class RobustnessSpec:
     """Episodes per point and seed."""
     seed: int = 0
     """Seed of the first evaluation episode."""
+    max_episode_steps: int | None = None
+    """Episode length cap; null = the task's own time limit (1000 steps)."""
 
     def __post_init__(self) -> None:
         if (self.attack is None) == (self.dynamics is None):
@@ -149,7 +151,7 @@ class RobustnessSpec:
                                      "attack_steps": self.attack_steps, "attack_order": self.attack_order}
         else:
             sweep = {"dynamics": self.dynamics, "ratios": list(self.ratios)}
-        return {**sweep, "episodes": self.episodes, "seed": self.seed}
+        return {**sweep, "episodes": self.episodes, "seed": self.seed, "max_episode_steps": self.max_episode_steps}
 
     @property
     def key(self) -> str:
@@ -270,7 +272,8 @@ def load_sweep_spec(path: str | Path) -> SweepSpec:
     except pydantic.ValidationError as err:
         first = err.errors()[0]
         where = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in first["loc"]).lstrip(".")
-        msg = first["msg"].removeprefix("Value error, ")
+        unknown = first["type"] in ("unexpected_keyword_argument", "extra_forbidden")
+        msg = "unknown field" if unknown else first["msg"].removeprefix("Value error, ")
         raise ValueError(f"{path}: field {where or '(top level)'}: {msg}") from None
 
 
@@ -389,7 +392,8 @@ def sweep_status(trials: Iterable[Trial], out_dir: str | Path) -> list[TrialStat
 
 def format_status(status: list[TrialStatus]) -> list[str]:
     """One summary line, then one line per trial that is not done."""
-    counts = [(state, sum(t.state == state for t in status)) for state in ("robustness", "partial", "failed", "pending")]
+    states = ("robustness", "partial", "failed", "pending")
+    counts = [(state, sum(t.state == state for t in status)) for state in states]
     done = sum(t.state == "done" for t in status)
     lines = [", ".join([f"{done}/{len(status)} trials done", *(f"{n} {state}" for state, n in counts if n)])]
     for t in status:
@@ -435,13 +439,14 @@ def run_trial(trial: Trial, out_dir: str | Path, log: Log = print) -> dict[str, 
                 "scores": [float(s) for s in result.scores], "score_mean": float(result.scores.mean()),
                 "score_std": float(result.scores.std()), "train": wanted, "robustness": [],
                 "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S"), "duration_s": round(time.time() - t0, 1),
-                "worker": {"pid": os.getpid(), "host": socket.gethostname(), "xla_flags": os.environ.get("XLA_FLAGS", "")},
+                "worker": {"pid": os.getpid(), "host": socket.gethostname(),
+                           "xla_flags": os.environ.get("XLA_FLAGS", "")},
             }
             _write_marker(done_path, marker)
             log(f"trained {trial.name}: final score {marker['score_mean']:.1f} ± {marker['score_std']:.1f}")
         for spec in trial.robustness:
             if spec.key not in marker["robustness"]:
-                _run_robustness(run_dir, trial.name, spec)
+                _run_robustness(run_dir, spec)
                 marker["robustness"].append(spec.key)
                 _write_marker(done_path, marker)
                 log(f"robustness {trial.name}: {spec.attack or spec.dynamics} done")
@@ -456,11 +461,11 @@ def _write_marker(path: Path, marker: dict[str, Any]) -> None:
     atomic_write_bytes(path, (json.dumps(marker, indent=1) + "\n").encode())
 
 
-def _run_robustness(run_dir: Path, name: str, spec: RobustnessSpec) -> None:
+def _run_robustness(run_dir: Path, spec: RobustnessSpec) -> None:
     """Evaluate every seed of the run; results land in RUN_DIR/robustness/ (resumable point by point)."""
     from raorl import robustness
 
-    agents = robustness.load_agents(run_dir, name=name)
+    agents = robustness.load_agents(run_dir)
     robustness.evaluate_robustness(agents, **spec.evaluate_kwargs(), out_dir=run_dir / "robustness", progress=False)
 
 
@@ -472,7 +477,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     """Run every trial of ``spec`` that is not complete in ``out_dir``; rerun the same call to resume.
 
     ``backend="ray"`` runs trials on Ray Tune, one CPU each, on this machine or on the cluster at
-    ``address``; ``max_concurrent`` caps the trials running at once. ``backend="local"`` runs them
+    ``address`` (then ``out_dir`` and dataset files must be on storage every node sees);
+    ``max_concurrent`` caps the trials running at once. ``backend="local"`` runs them
     one after another in this process. A failing trial does not stop the others; its traceback is
     in ``OUT/trials/<name>/ERROR`` and the next call retries it.
     """
@@ -484,17 +490,19 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     for line in [f"sweep {spec.name}: {len(trials)} trials in {out_dir}", *format_status(before)]:
         log(line)
     # longest first (the adversary roughly 1.5x the cost): the last trials to finish are the short ones
-    todo = sorted((t for t, s in zip(trials, before) if s.state != "done"), key=lambda t: not t.train.adversary)
+    pending = [t for t, s in zip(trials, before, strict=True) if s.state != "done"]
+    todo = sorted(pending, key=lambda t: not t.train.adversary)
     result = SweepResult(out_dir, before, ran=[t.name for t in todo],
                          skipped=[s.name for s in before if s.state == "done"])
     if backend == "local":
         for i, trial in enumerate(todo, 1):
             try:
                 run_trial(trial, out_dir, log)
+                log(f"[{i}/{len(todo)}] done {trial.name}")
             except Exception as err:  # one bad trial must not cost the others
                 result.failed[trial.name] = _first_line(err)
-                log(f"FAILED {trial.name}: {_first_line(err)} (traceback in {trial_dir(out_dir, trial.name) / ERROR_FILE})")
-            log(f"[{i}/{len(todo)}] {trial.name} finished this call")
+                log(f"[{i}/{len(todo)}] FAILED {trial.name}: {_first_line(err)} "
+                    f"(traceback in {trial_dir(out_dir, trial.name) / ERROR_FILE})")
     elif backend == "ray":
         if todo:
             result.failed.update(_run_ray(todo, out_dir, address, max_concurrent, log))
@@ -531,9 +539,8 @@ def _run_ray(trials: list[Trial], out_dir: Path, address: str | None, max_concur
     if ray.is_initialized():
         raise RuntimeError("Ray is already initialised in this process; run_sweep must start it itself to give "
                            "the trial workers single-threaded XLA (call ray.shutdown() first)")
-    # runtime_env env_vars are set when each worker process starts, i.e. before it imports JAX
-    ray.init(address=address, runtime_env={"env_vars": _worker_env()}, include_dashboard=False,
-             configure_logging=False)
+    names = [t.name for t in trials]
+
     class Progress(tune.Callback):
         """One line per finished or failed trial (Tune's own table is switched off)."""
 
@@ -546,9 +553,11 @@ def _run_ray(trials: list[Trial], out_dir: Path, address: str | None, max_concur
 
         def on_trial_error(self, iteration: int, trials: list[Any], trial: Any, **info: Any) -> None:
             self.finished += 1
-            log(f"[{self.finished}/{len(names)}] FAILED {trial.config['trial']} (see its {ERROR_FILE})")
+            log(f"[{self.finished}/{len(names)}] FAILED {trial.config['trial']} (traceback in its {ERROR_FILE})")
 
-    names = [t.name for t in trials]
+    # runtime_env env_vars are set when each worker process starts, i.e. before it imports JAX
+    ray.init(address=address, runtime_env={"env_vars": _worker_env()}, include_dashboard=False,
+             configure_logging=False)
     try:
         trainable = tune.with_resources(
             tune.with_parameters(_ray_trainable, trials={t.name: t for t in trials}, out_dir=str(out_dir)), {"cpu": 1})
@@ -598,7 +607,8 @@ def run_sweep_cli(args: SweepArgs, log: Log = print) -> list[str]:
     trials = expand_grid(spec)
     if args.status:
         return [f"sweep {spec.name}: {len(trials)} trials in {out}", *format_status(sweep_status(trials, out))]
-    result = run_sweep(spec, out, address=args.address, max_concurrent=args.max_concurrent, backend=args.backend, log=log)
+    result = run_sweep(spec, out, address=args.address, max_concurrent=args.max_concurrent, backend=args.backend,
+                       log=log)
     lines = format_status(result.status)
     lines += [f"FAILED {name}: {msg}" for name, msg in result.failed.items()]
     lines.append(f"results: {result.out_dir / 'trials'}; tables: raorl report {result.out_dir}")

@@ -137,7 +137,7 @@ def sample_batch(key: jax.Array, data: dict[str, jax.Array], batch_size: int) ->
     return Batch(**{k: jnp.take(v, idx, axis=0) for k, v in data.items()})
 
 
-@partial(jax.jit, static_argnames=("algo_name", "acfg", "n_updates"), donate_argnums=(0, 1))
+@partial(jax.jit, static_argnames=("algo_name", "acfg", "n_updates"))
 def train_chunk(
     states: Any, keys: jax.Array, data: dict[str, jax.Array], algo_name: str, acfg: Any, n_updates: int
 ) -> tuple[Any, jax.Array, dict[str, jax.Array]]:
@@ -248,6 +248,8 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         config = {"train": _jsonable(cfg), "algo": _jsonable(acfg), "dataset": ds.name, "env_id": ds.env_id,
                   "ref_min_score": ds.ref_min_score, "ref_max_score": ds.ref_max_score,
                   "obs_dim": int(ds.observations.shape[1]), "act_dim": int(ds.actions.shape[1]),
+                  # raw-unit statistics, so robustness attacks need not reload the dataset
+                  "obs_std": ds.stats.obs_std.tolist(), "state_diff": ds.stats.state_diff.tolist(),
                   "versions": _versions()}
         (run_dir / "config.json").write_text(json.dumps(config, indent=1))
 

@@ -19,15 +19,6 @@ MINARI_ID = "raorl/hopper/unit-v0"
 TERMINAL_ROW, TIMEOUT_ROW, N_ROWS = 4, 8, 12
 
 
-@pytest.fixture(autouse=True)
-def isolated_roots(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    """Point the Minari root, D4RL's folder and the stats cache into tmp_path: nothing touches ~/."""
-    for var, sub in (("MINARI_DATASETS_PATH", "minari"), ("D4RL_DATASET_DIR", "d4rl"), ("RAORL_CACHE_DIR", "cache")):
-        (tmp_path / sub).mkdir()
-        monkeypatch.setenv(var, str(tmp_path / sub))
-    return tmp_path
-
-
 def d4rl_arrays(obs_dim: int = HOPPER_OBS, act_dim: int = HOPPER_ACT) -> dict[str, np.ndarray]:
     """Row-coded arrays: observations[i, j] = i + j / 100, so every shift is visible in the values."""
     rows = np.arange(N_ROWS, dtype=np.float64)

@@ -16,7 +16,8 @@ from raorl.data import DatasetError, TransitionDataset, describe, load
 from raorl.data.dataset import next_actions_within
 
 
-def make_dataset(obs: np.ndarray, next_obs: np.ndarray, rewards: np.ndarray, ends: list[int], **kw) -> TransitionDataset:
+def make_dataset(obs: np.ndarray, next_obs: np.ndarray, rewards: np.ndarray, ends: list[int],
+                 **kw: float) -> TransitionDataset:
     n = len(rewards)
     actions = np.zeros((n, 1), dtype=np.float32)
     ends_arr = np.array(ends, dtype=np.int64)

@@ -95,7 +95,8 @@ def test_column_vectors_are_accepted(write_d4rl, raw_d4rl) -> None:
 
 
 def test_d4rl_file_names() -> None:
-    assert d4rl_file_names("hopper-medium-replay-v2") == ["hopper_medium_replay-v2.hdf5", "hopper-medium-replay-v2.hdf5"]
+    assert d4rl_file_names("hopper-medium-replay-v2") == [
+        "hopper_medium_replay-v2.hdf5", "hopper-medium-replay-v2.hdf5"]
     assert d4rl_file_names("custom") == ["custom.hdf5"]
 
 
@@ -109,7 +110,8 @@ def test_d4rl_names_resolve_in_the_d4rl_folder(file_name: str, write_d4rl) -> No
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(flags=st.lists(st.sampled_from(["", "terminal", "timeout"]), min_size=2, max_size=30), seed=st.integers(0, 2**16))
+@given(flags=st.lists(st.sampled_from(["", "terminal", "timeout"]), min_size=2, max_size=30),
+       seed=st.integers(0, 2**16))
 def test_matches_the_reference_loop_for_any_episode_layout(flags: list[str], seed: int, tmp_path: Path) -> None:
     rng = np.random.default_rng(seed)
     n = len(flags)

@@ -36,12 +36,17 @@ def test_missing_file(tmp_path: Path) -> None:
         load(str(tmp_path / "nope.hdf5"))
 
 
-def test_unknown_id_lists_the_known_ones(tmp_path: Path) -> None:
+def test_unknown_id_lists_the_known_ones(tmp_path: Path, write_d4rl) -> None:
+    write_d4rl("d4rl/walker2d_expert-v2.hdf5")
+    (tmp_path / "minari" / "mujoco" / "ant" / "expert-v0" / "data").mkdir(parents=True)
+    (tmp_path / "minari" / "mujoco" / "ant" / "expert-v0" / "data" / "metadata.json").write_text("{}")
     with pytest.raises(DatasetError) as err:
         load("nonexistent-medium-v2")
     message = str(err.value)
     assert message.startswith("unknown dataset id 'nonexistent-medium-v2'; known: ")
-    assert "raorl/hopper/medium-v0" in message and "raorl/walker2d/medium-expert-v0" in message
+    levels = "random|medium|expert|medium-replay|medium-expert"
+    assert f"raorl/<hopper|halfcheetah|walker2d>/<{levels}>[-small]-v0" in message
+    assert "(built on first use), mujoco/ant/expert-v0, walker2d-expert-v2; " in message
     assert str(tmp_path / "d4rl" / "nonexistent_medium-v2.hdf5") in message
 
 
@@ -378,3 +383,11 @@ def test_overwritten_bytes_give_a_dataset_error_or_a_valid_dataset(data: st.Data
         assert str(e).startswith(str(path))
     else:
         assert ds.stats.n_transitions == len(ds.rewards)
+
+
+def test_value_beyond_float32_range(write_d4rl, raw_d4rl) -> None:
+    rewards = raw_d4rl["rewards"].copy()
+    rewards[3] = 1e300  # finite as float64, inf as float32
+    path = write_d4rl(rewards=rewards)
+    with raises(path, "rewards", "NaN or inf at transition 3", "float32's range"):
+        load(path)

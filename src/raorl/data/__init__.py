@@ -17,8 +17,15 @@ from pathlib import Path
 
 from raorl.data.d4rl import d4rl_dir, d4rl_file_names, find_d4rl_file, local_d4rl_names, read_d4rl
 from raorl.data.dataset import Batch, DatasetError, DatasetStats, TransitionDataset, describe
-from raorl.data.minari_io import data_dir, download_minari, find_minari_dataset, local_minari_ids, minari_root, read_minari
-from raorl.data.registry import local_dataset_ids, parse_local_id
+from raorl.data.minari_io import (
+    data_dir,
+    download_minari,
+    find_minari_dataset,
+    local_minari_ids,
+    minari_root,
+    read_minari,
+)
+from raorl.data.registry import LEVELS, LOCAL_TASKS, SMALL_SUFFIX, local_dataset_ids, parse_local_id
 
 __all__ = ["Batch", "DatasetError", "DatasetStats", "TransitionDataset", "describe", "known_ids", "load"]
 
@@ -31,7 +38,10 @@ def known_ids() -> list[str]:
 
 
 def _unknown(name: str, hint: str) -> DatasetError:
-    return DatasetError(f"unknown dataset id {name!r}; known: {', '.join(known_ids())}; {hint}")
+    # The 30 buildable ids are summarised as one pattern so that the message stays readable on one line.
+    buildable = f"raorl/<{'|'.join(LOCAL_TASKS)}>/<{'|'.join(LEVELS)}>[{SMALL_SUFFIX}]-v0 (built on first use)"
+    present = [i for i in known_ids() if parse_local_id(i) is None]
+    return DatasetError(f"unknown dataset id {name!r}; known: {', '.join([buildable, *present])}; {hint}")
 
 
 def _load_minari_id(dataset_id: str, download: bool, build: bool) -> TransitionDataset:
@@ -61,7 +71,8 @@ def load(name_or_path: str | Path, download: bool = False, build: bool = True) -
     path = Path(text).expanduser()
     if path.is_file():
         if path.suffix.lower() not in HDF5_SUFFIXES:
-            raise DatasetError(f"{path}: not a dataset file (expected {' or '.join(HDF5_SUFFIXES)}, or a Minari folder)")
+            expected = " or ".join(HDF5_SUFFIXES)
+            raise DatasetError(f"{path}: not a dataset file (expected {expected}, or a Minari folder)")
         return read_d4rl(path, name=text)
     if path.is_dir():
         if data_dir(path) is None:

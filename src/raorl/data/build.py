@@ -60,7 +60,8 @@ FULL_STEPS = 1_000_000
 SMALL_DIVISOR = 10
 """The ``-small`` variants divide every step budget by this."""
 MAX_LANES = 32
-"""Most environments stepped in lock-step; each time step calls the jitted actor once on the batch."""
+"""Most environments stepped in lock-step. The actor always sees a batch of this many rows (idle
+ones padded): a matmul's rounding can depend on the batch shape, never on the other rows."""
 
 def local_ids() -> list[str]:
     """Every locally buildable id: 3 families x 5 levels, full and ``-small``."""
@@ -300,6 +301,9 @@ def rollout(
     rew_buf = np.zeros((n_lanes, max_len), np.float32)
     lane_ep = np.full(n_lanes, -1, np.int64)
     lane_len = np.zeros(n_lanes, np.int64)
+    batch_obs = np.zeros((MAX_LANES, obs_dim), np.float32)
+    batch_ep = np.zeros(MAX_LANES, np.uint32)
+    batch_t = np.zeros(MAX_LANES, np.uint32)
     lengths: list[int] = []  # current length of every launched episode, by index
     seeds: list[int] = []
     finished: list[Episode] = []
@@ -323,10 +327,9 @@ def rollout(
         launch(lane)
     while (lane_ep >= 0).any():
         active = np.flatnonzero(lane_ep >= 0)
-        actions = np.asarray(_sample_actions(
-            params, obs_buf[np.arange(n_lanes), lane_len], stream_key,
-            np.maximum(lane_ep, 0).astype(np.uint32), lane_len.astype(np.uint32), act_dim, hidden_dims,
-        ))
+        batch_obs[:n_lanes] = obs_buf[np.arange(n_lanes), lane_len]
+        batch_ep[:n_lanes], batch_t[:n_lanes] = np.maximum(lane_ep, 0), lane_len
+        actions = np.asarray(_sample_actions(params, batch_obs, stream_key, batch_ep, batch_t, act_dim, hidden_dims))
         for lane in active:
             t = lane_len[lane]
             obs, rew, term, trunc, _ = envs[lane].step(actions[lane])
@@ -353,16 +356,15 @@ def rollout(
     for env in envs:
         env.close()
 
-    episodes, total = [], 0
+    episodes, kept = [], 0
     for ep in sorted(finished, key=lambda e: e.index):
-        if total >= steps:
+        if kept >= steps:
             break
-        need = steps - total
-        if len(ep) > need:
-            ep = ep.cut(need)
+        if len(ep) > steps - kept:
+            ep = ep.cut(steps - kept)
         episodes.append(ep)
-        total += len(ep)
-    assert total == steps, (total, steps)
+        kept += len(ep)
+    assert kept == steps, (kept, steps)
     return episodes
 
 
@@ -397,6 +399,11 @@ def episode_summary(episodes: Sequence[Episode], ref_min: float, ref_max: float)
         "return_max": float(returns.max()),
         "normalized_mean": float(normalized_score(returns.mean(), ref_min, ref_max)),
     }
+
+
+def _refuse_existing(target: Path, overwrite: bool) -> None:
+    if target.exists() and not overwrite:
+        raise FileExistsError(f"{target} exists; rebuild it with overwrite=True (`raorl data build --overwrite`)")
 
 
 def _episode_buffer(position: int, ep: Episode) -> EpisodeBuffer:
@@ -437,9 +444,8 @@ def _write(dataset_id: str, episodes: Sequence[Episode], env_id: str, ref: tuple
             )
             dataset.storage.update_metadata({"raorl": extra})
         env.close()
+        _refuse_existing(target, overwrite)  # again: another build may have finished meanwhile
         if target.exists():
-            if not overwrite:
-                raise FileExistsError(f"{target} exists; rebuild it with overwrite=True (`raorl data build --overwrite`)")
             shutil.rmtree(target)
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.move(str(Path(staging) / dataset_id), str(target))
@@ -466,8 +472,7 @@ def build_dataset(
     """
     family, level, small = _parse_id(dataset_id)
     root = Path(root) if root is not None else minari_root()
-    if (root / dataset_id).exists() and not overwrite:
-        raise FileExistsError(f"{root / dataset_id} exists; rebuild it with overwrite=True (`raorl data build --overwrite`)")
+    _refuse_existing(root / dataset_id, overwrite)
     manifest = load_manifest(family, asset_dir)
     segments = plan_segments(level, manifest, small, steps)
     params = {}
@@ -524,7 +529,7 @@ class DatasetEntry:
     """One row of ``raorl data list``."""
 
     dataset_id: str
-    """What to pass to ``raorl.data.load`` (a D4RL file is loaded by its path, ``location``)."""
+    """What to pass to ``raorl.data.load``."""
     source: str
     """'raorl' (locally buildable), 'minari' (another dataset in the Minari root) or 'd4rl' (hdf5 file)."""
     present: bool

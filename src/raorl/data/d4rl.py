@@ -92,7 +92,8 @@ def _read_raw(path: Path) -> dict[str, np.ndarray]:
             raw[key] = raw[key][:, 0]
     n = raw["observations"].shape[0] if raw["observations"].ndim else 0
     if n == 0:
-        raise fail(path, "observations", f"expected a non-empty (N, obs_dim) array, got shape {raw['observations'].shape}")
+        shape = raw["observations"].shape
+        raise fail(path, "observations", f"expected a non-empty (N, obs_dim) array, got shape {shape}")
     for key, value in raw.items():
         if value.ndim == 0 or value.shape[0] != n:
             raise fail(path, key, f"has {value.shape[0] if value.ndim else 0} rows but 'observations' has {n}")

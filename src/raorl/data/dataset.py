@@ -65,7 +65,7 @@ class DatasetStats:
     obs_std: np.ndarray
     """(obs_dim,) std of the observations, floored at 1e-3."""
     state_diff: np.ndarray
-    """(obs_dim,) mean |s' - s| over all transitions: the "state differences" that scale RAORL's eps (paper Sec. 5)."""
+    """(obs_dim,) mean |s' - s| over all transitions: the "state differences" scaling RAORL's eps (paper Sec. 4.4)."""
     return_mean: float
     """Mean undiscounted return over the dataset's episodes."""
     return_std: float
@@ -94,7 +94,9 @@ class DatasetStats:
 def compute_stats(ds: TransitionDataset) -> DatasetStats:
     """Observation moments, mean absolute state difference and per-episode return statistics.
 
-    Sums run in float64 so that a million float32 rows do not lose precision.
+    The state difference is mean_i |s'_i - s_i| per dimension, "the absolute disparity between
+    consecutive states" that the paper multiplies by eps (Sec. 4.4). Sums run in float64 so that
+    a million float32 rows do not lose precision.
     """
     obs64 = ds.observations.astype(np.float64)
     returns = np.add.reduceat(ds.rewards.astype(np.float64), ds.episode_starts)
@@ -265,7 +267,8 @@ class TransitionDataset:
             value = np.asarray(getattr(self, name))
             if value.dtype.kind not in "biuf":
                 raise fail(where, name, f"dtype {value.dtype} cannot be cast to float32")
-            value = value.astype(np.float32, copy=False)
+            with np.errstate(over="ignore"):  # overflow becomes inf, reported just below with its position
+                value = value.astype(np.float32, copy=False)
             value.flags.writeable = False
             object.__setattr__(self, name, value)
         obs, act = self.observations, self.actions
@@ -283,7 +286,7 @@ class TransitionDataset:
         for name in _FLOAT_FIELDS:
             row = first_bad_row(getattr(self, name))
             if row is not None:
-                raise fail(where, name, f"NaN or inf at transition {row}")
+                raise fail(where, name, f"NaN or inf at transition {row} (or a value beyond float32's range)")
         for name in ("terminals", "timeouts"):
             flags = getattr(self, name)
             if not np.all((flags == 0.0) | (flags == 1.0)):

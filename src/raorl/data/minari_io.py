@@ -141,7 +141,8 @@ def _read_episode(file: Any, group: str, main: Path, first: dict[str, np.ndarray
     if first is not None:
         for key in ("observations", "actions"):
             if ep[key].shape[1:] != first[key].shape[1:]:
-                raise fail(main, f"{group}/{key}", f"shape {ep[key].shape} differs from the first episode's {first[key].shape}")
+                raise fail(main, f"{group}/{key}",
+                           f"shape {ep[key].shape} differs from the first episode's {first[key].shape}")
     for key in ("rewards", "terminations", "truncations"):
         if ep[key].shape != (steps,):
             raise fail(main, f"{group}/{key}", f"shape {ep[key].shape}, expected ({steps},) for {steps} actions")
@@ -150,7 +151,8 @@ def _read_episode(file: Any, group: str, main: Path, first: dict[str, np.ndarray
         if not np.all((flags == 0) | (flags == 1)):
             raise fail(main, f"{group}/{key}", "flags must be booleans")
         if flags[:-1].any():
-            raise fail(main, f"{group}/{key}", f"set at step {int(np.argmax(flags[:-1]))}, before the episode's last step")
+            step = int(np.argmax(flags[:-1]))
+            raise fail(main, f"{group}/{key}", f"set at step {step}, before the episode's last step")
     return ep
 
 

@@ -1,0 +1,301 @@
+"""Sweeps: spec loading and its errors, grid expansion, trial markers, interrupted and resumed runs."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import textwrap
+from pathlib import Path
+
+import pytest
+import tqdm.auto
+
+from raorl.report import make_report
+from raorl.sweep import (
+    SINGLE_THREAD_XLA_FLAGS,
+    SweepArgs,
+    expand_grid,
+    format_status,
+    load_sweep_spec,
+    run_sweep,
+    run_sweep_cli,
+    run_trial,
+    sweep_status,
+    trial_dir,
+)
+
+TINY_NET = '["hidden_dims=[32,32]"]'
+
+
+def write_spec(tmp_path: Path, body: str, name: str = "spec.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(body))
+    return path
+
+
+def tiny_spec(tmp_path: Path, dataset: Path, steps: int = 200) -> Path:
+    """Two one-seed trials of a few hundred updates on small networks, each followed by a two-point
+    robustness sweep. The trials differ only in their seed, so the second reuses the first's compilation."""
+    return write_spec(tmp_path, f"""
+        name: unit
+        steps: {steps}
+        batch_size: 32
+        seeds: 2
+        seeds_per_trial: 1
+        eval_every: 100
+        eval_episodes: 1
+        set: {TINY_NET}
+        grids:
+          - datasets: ["{dataset}"]
+            algorithms: [rebrac]
+            adversary: [false]
+        robustness:
+          - datasets: ["{dataset}"]
+            adversary: [false]
+            attack: min_q
+            eps: [0.0, 0.05]
+            attack_steps: 1
+            episodes: 1
+            max_episode_steps: 20
+    """)
+
+
+# --------------------------------------------------------------------------- expansion
+
+
+def test_grid_expansion_counts_and_names(tmp_path: Path) -> None:
+    spec = load_sweep_spec(write_spec(tmp_path, """
+        name: grid
+        steps: 1000
+        seeds: 3
+        grids:
+          - datasets: [raorl/hopper/medium-v0, hopper-medium-expert-v2]
+            algorithms: [rebrac, iql]
+            adversary: [true, false]
+            eps: [0.03, 0.05]
+            alpha: [0.8, 0.9]
+    """))
+    trials = expand_grid(spec)
+    # per dataset and algorithm: 2 eps x 2 alpha with the adversary, one base trial without
+    assert len(trials) == 2 * 2 * (2 * 2 + 1)
+    names = [t.name for t in trials]
+    assert "hopper-medium-v0__rebrac__raorl_eps0.05_alpha0.9__s0-2" in names
+    assert "hopper-medium-expert-v2__iql__base__s0-2" in names
+    base = [t for t in trials if not t.train.adversary]
+    assert len(base) == 4 and all(t.train.eps is None and t.train.alpha is None for t in base)
+    assert all(t.train.seeds == 3 and t.train.seed == 0 and t.train.steps == 1000 for t in trials)
+    assert len(set(names)) == len(names)
+
+
+def test_seeds_per_trial_splits_seeds(tmp_path: Path) -> None:
+    path = write_spec(tmp_path, """
+        name: split
+        steps: 10
+        seeds: 3
+        seed: 5
+        seeds_per_trial: 2
+        grids: [{datasets: [raorl/walker2d/medium-v0], algorithms: [td3bc], adversary: [false]}]
+    """)
+    trials = expand_grid(load_sweep_spec(path))
+    assert [(t.name, t.train.seed, t.train.seeds) for t in trials] == [
+        ("walker2d-medium-v0__td3bc__base__s5-6", 5, 2), ("walker2d-medium-v0__td3bc__base__s7", 7, 1)]
+
+
+def test_shipped_cpu_protocol() -> None:
+    spec = load_sweep_spec("cpu_protocol")
+    trials = expand_grid(spec)
+    count = {}
+    for t in trials:
+        key = (t.train.algo, t.train.adversary)
+        count[key] = count.get(key, 0) + 1
+    assert count == {("rebrac", True): 9, ("rebrac", False): 9, ("iql", True): 3, ("iql", False): 3,
+                     ("td3bc", False): 3}
+    # one budget for every method, seeds vmapped in one trial, per-dataset adversary defaults
+    assert {(t.train.steps, t.train.batch_size, t.train.seeds) for t in trials} == {(60_000, 256, 3)}
+    assert all(t.train.eps is None and t.train.alpha is None for t in trials)
+    robust = [t for t in trials if t.robustness]
+    assert sorted(t.name for t in robust) == sorted(
+        f"{task}-medium-expert-v0__rebrac__{v}__s0-2" for task in ("halfcheetah", "hopper", "walker2d")
+        for v in ("raorl", "base"))
+    assert {(r.attack, r.dynamics) for r in robust[0].robustness} == {("min_q", None), (None, "mass"),
+                                                                      (None, "friction")}
+    assert [t.name for t in expand_grid(load_sweep_spec("tiny"))] == [
+        "hopper-medium-small-v0__rebrac__raorl__s0", "hopper-medium-small-v0__rebrac__base__s0"]
+
+
+def test_duplicate_trials_need_tags(tmp_path: Path) -> None:
+    body = """
+        name: dup
+        steps: 10
+        grids:
+          - {{datasets: [raorl/hopper/medium-v0], algorithms: [rebrac], set: ["actor_bc=0.1"]}}
+          - {{datasets: [raorl/hopper/medium-v0], algorithms: [rebrac], set: ["actor_bc=0.2"]{tag}}}
+    """
+    with pytest.raises(ValueError, match=r"grids\[1\] repeats trial hopper-medium-v0__rebrac__raorl__s0-2.*tag"):
+        expand_grid(load_sweep_spec(write_spec(tmp_path, body.format(tag=""))))
+    names = [t.name for t in expand_grid(load_sweep_spec(write_spec(tmp_path, body.format(tag=", tag: bc02"))))]
+    assert names == ["hopper-medium-v0__rebrac__raorl__s0-2", "hopper-medium-v0__rebrac__raorl__bc02__s0-2"]
+
+
+GOOD = """
+name: bad
+steps: 10
+grids:
+  - datasets: [raorl/hopper/medium-v0]
+    algorithms: [rebrac]
+"""
+
+
+@pytest.mark.parametrize("body, message", [
+    (GOOD.replace("steps: 10", "steps: 10\nstesp: 5"), r"field stesp: unknown field"),
+    (GOOD.replace("steps: 10\n", ""), r"field steps: Field required"),
+    (GOOD.replace("[rebrac]", "[rebrack]"), r"field grids\[0\]\.algorithms\[0\]: Input should be 'rebrac'"),
+    (GOOD.replace("steps: 10", "steps: ten"), r"field steps: Input should be a valid integer"),
+    (GOOD + "    eps: [0.05, 2.0]\n", r"field grids\[0\]: eps must be in \[0, 1\]"),
+    (GOOD + "    adversary: []\n", r"field grids\[0\]: adversary must list at least one value"),
+    (GOOD.replace("steps: 10", "steps: 0"), r"field \(top level\): steps, seeds, eval_every and eval_episodes"),
+    (GOOD + "robustness:\n  - {datasets: [x], attack: min_q, dynamics: mass}\n",
+     r"field robustness\[0\]: give exactly one of attack or dynamics"),
+    (GOOD + "robustness:\n  - {datasets: [x], attack: min_qq}\n", r"field robustness\[0\]\.attack: Input should be"),
+    ("name: [unclosed\n", r"not valid YAML"),
+    ("- a\n- b\n", r"expected a mapping of sweep fields"),
+])
+def test_spec_loader_rejects_bad_yaml(tmp_path: Path, body: str, message: str) -> None:
+    path = write_spec(tmp_path, body)
+    with pytest.raises(ValueError, match=message) as err:
+        load_sweep_spec(path)
+    assert str(path) in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_missing_spec_lists_shipped_ones(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match=r"no such file \(shipped specs: cpu_protocol, tiny\)"):
+        load_sweep_spec(tmp_path / "nope.yaml")
+
+
+# --------------------------------------------------------------------------- markers and status
+
+
+def test_status_is_read_from_trial_directories(tmp_path: Path) -> None:
+    spec = load_sweep_spec(write_spec(tmp_path, """
+        name: st
+        steps: 300
+        seeds: 1
+        grids: [{datasets: [a.hdf5, b.hdf5, c.hdf5, d.hdf5], algorithms: [iql], adversary: [false]}]
+    """))
+    a, b, c, d = expand_grid(spec)
+    out = tmp_path / "out"
+    (trial_dir(out, a.name)).mkdir(parents=True)
+    (trial_dir(out, a.name) / "DONE").write_text(json.dumps({"step": 300, "scores": [1.0], "train": {},
+                                                             "robustness": []}))
+    (trial_dir(out, b.name) / "checkpoint").mkdir(parents=True)
+    (trial_dir(out, b.name) / "checkpoint" / "meta.json").write_text('{"step": 100}')
+    (trial_dir(out, c.name)).mkdir(parents=True)
+    (trial_dir(out, c.name) / "ERROR").write_text("Traceback ...")
+    status = sweep_status([a, b, c, d], out)
+    assert [(s.state, s.step) for s in status] == [("done", 300), ("partial", 100), ("failed", 0), ("pending", 0)]
+    assert format_status(status) == ["1/4 trials done, 1 partial, 1 failed, 1 pending",
+                                     f"  partial    {b.name} (step 100/300)", f"  failed     {c.name} (step 0/300)",
+                                     f"  pending    {d.name}"]
+    (trial_dir(out, a.name) / "DONE").write_text("{not json")
+    with pytest.raises(ValueError, match=r"a__iql__base__s0/DONE: not JSON"):
+        sweep_status([a], out)
+
+
+def test_done_marker_of_another_config_is_an_error(tmp_path: Path, hopper_hdf5: Path) -> None:
+    trial = expand_grid(load_sweep_spec(tiny_spec(tmp_path, hopper_hdf5)))[0]
+    run_dir = trial_dir(tmp_path / "out", trial.name)
+    run_dir.mkdir(parents=True)
+    saved = {**json.loads(json.dumps(dataclasses.asdict(trial.train), default=str)), "steps": 999}
+    (run_dir / "DONE").write_text(json.dumps({"step": 999, "scores": [0.0], "train": saved, "robustness": []}))
+    with pytest.raises(ValueError, match=r"DONE: field train\.steps is 999 but the spec says 200"):
+        run_trial(trial, tmp_path / "out", log=lambda _: None)
+    assert (run_dir / "ERROR").exists()
+
+
+# --------------------------------------------------------------------------- running, interrupting, resuming
+
+
+def _snapshot(folder: Path) -> dict[str, tuple[int, bytes]]:
+    files = (p for p in folder.rglob("*") if p.is_file())
+    return {str(p.relative_to(folder)): (p.stat().st_mtime_ns, p.read_bytes()) for p in files}
+
+
+def test_interrupted_sweep_resumes_only_what_is_missing(tmp_path: Path, hopper_hdf5: Path,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    spec = load_sweep_spec(tiny_spec(tmp_path, hopper_hdf5))
+    first, second = expand_grid(spec)
+    assert (first.name, second.name) == ("hopper-random-tiny__rebrac__base__s0", "hopper-random-tiny__rebrac__base__s1")
+    out = tmp_path / "out"
+    real_bar = tqdm.auto.tqdm
+    updates = {"n": 0}
+
+    class InterruptingBar(real_bar):  # type: ignore[misc, valid-type]
+        """Ctrl-C right after the second trial's first checkpoint (each trial makes two chunks)."""
+
+        def update(self, n: float | None = 1) -> bool | None:
+            updates["n"] += 1
+            if updates["n"] == 3:
+                raise KeyboardInterrupt
+            return super().update(n)
+
+    monkeypatch.setattr(tqdm.auto, "tqdm", InterruptingBar)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(spec, out, backend="local", log=lambda _: None)
+    monkeypatch.setattr(tqdm.auto, "tqdm", real_bar)
+
+    assert [(s.state, s.step) for s in sweep_status([first, second], out)] == [("done", 200), ("partial", 100)]
+    finished = _snapshot(trial_dir(out, first.name))
+    assert "DONE" in finished and "actor_seed0.safetensors" in finished
+    assert "robustness/results.json" in finished  # evaluated after training, before the next trial
+
+    lines: list[str] = []
+    result = run_sweep(spec, out, backend="local", log=lines.append)
+    assert result.skipped == [first.name] and result.ran == [second.name] and not result.failed
+    assert _snapshot(trial_dir(out, first.name)) == finished  # not rerun, not rewritten
+    assert f"resuming {second.name}" in lines
+    assert f"{second.name}: resuming {trial_dir(out, second.name)} at step 100" in lines
+    assert [s.state for s in result.status] == ["done", "done"]
+    rows = [json.loads(r) for r in (trial_dir(out, second.name) / "metrics.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows] == [100, 200]
+    done = json.loads((trial_dir(out, second.name) / "DONE").read_text())
+    assert done["step"] == 200 and done["train"]["seed"] == 1 and len(done["scores"]) == 1
+    assert done["worker"]["pid"] == os.getpid()
+    # the robustness sweep matches both trials; each evaluates its own seed once
+    assert len(done["robustness"]) == 1 and '"attack": "min_q"' in done["robustness"][0]
+    for trial, seed in ((first, 0), (second, 1)):
+        points = json.loads((trial_dir(out, trial.name) / "robustness" / "results.json").read_text())
+        assert sorted(p["eps"] for p in points) == [0.0, 0.05] and {p["seed"] for p in points} == {seed}
+
+    # a third call has nothing left to do
+    again = run_sweep(spec, out, backend="local", log=lambda _: None)
+    assert again.ran == [] and again.skipped == [first.name, second.name]
+
+    # the report reads the sweep's layout: both one-seed trials pool into one cell of two seeds
+    report = make_report(out)[0].read_text()
+    assert "Budget: 200 updates, batch 32, 2 seeds." in report
+    assert f"## Robustness: {hopper_hdf5}, min_q (first order)" in report
+
+
+@pytest.mark.slow  # about 70 s on a loaded 2-core machine: Ray's start plus a fresh worker's compile
+def test_sweep_on_ray_pins_workers_to_one_xla_thread(tmp_path: Path, hopper_hdf5: Path,
+                                                     capsys: pytest.CaptureFixture) -> None:
+    pytest.importorskip("ray")
+    spec_path = write_spec(tmp_path, f"""
+        name: ray
+        steps: 50
+        batch_size: 32
+        seeds: 1
+        eval_every: 50
+        eval_episodes: 1
+        set: {TINY_NET}
+        grids: [{{datasets: ["{hopper_hdf5}"], algorithms: [rebrac], adversary: [false]}}]
+    """)
+    lines = run_sweep_cli(SweepArgs(config=str(spec_path), out=tmp_path / "out", max_concurrent=1),
+                          log=lambda _: None)
+    assert lines[0] == "1/1 trials done"
+    done = json.loads((trial_dir(tmp_path / "out", "hopper-random-tiny__rebrac__base__s0") / "DONE").read_text())
+    assert done["worker"]["pid"] != os.getpid()
+    assert SINGLE_THREAD_XLA_FLAGS in done["worker"]["xla_flags"]
+    assert SINGLE_THREAD_XLA_FLAGS not in os.environ.get("XLA_FLAGS", "")
