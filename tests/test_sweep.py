@@ -278,7 +278,8 @@ def test_interrupted_sweep_resumes_only_what_is_missing(tmp_path: Path, hopper_h
     assert f"## Robustness: {hopper_hdf5}, min_q (first order)" in report
 
 
-@pytest.mark.slow  # about 70 s on a loaded 2-core machine: Ray's start plus a fresh worker's compile
+@pytest.mark.slow  # 55-70 s on a busy 2-core machine: Ray's start, then a fresh worker imports and compiles
+@pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")  # Ray starts its daemons with fork+exec
 def test_sweep_on_ray_pins_workers_to_one_xla_thread(tmp_path: Path, hopper_hdf5: Path,
                                                      capsys: pytest.CaptureFixture) -> None:
     pytest.importorskip("ray")

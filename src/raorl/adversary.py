@@ -8,8 +8,8 @@ alpha-relaxed mixture of the clean and the adversarial next-state values (Eq. 7)
     y = r + gamma * (1 - d) * (alpha * V(s') + (1 - alpha) * V(adv(s')))
 
 This module knows nothing about the base algorithm: the algorithm passes ``value_fn`` (the value
-it wants pushed down, e.g. min_i Q'_i(s, pi'(s)) or IQL's V(s)) and evaluates the adversarial
-term itself. :func:`perturb_and_value` returns the clean value from the same forward pass that
+it wants pushed down: min_i Q'_i(s, a~') for the TD3 family, IQL's V(s)) and evaluates the
+adversarial term itself. :func:`perturb_and_value` returns the clean value from the same forward pass that
 FGSM differentiates, so the adversary costs one input gradient plus one forward at adv(s').
 """
 
@@ -43,8 +43,9 @@ class AdversaryConfig:
     pgd_random_start: bool = False
     """Start PGD from a uniform point of the eps-ball (Madry et al. 2018); off so PGD's first step is FGSM's direction."""
     action: Literal["clean", "perturbed"] = "clean"
-    """Action in the adversarial term: clean = pi'(s'), as Algorithm 1 line 7 writes Q'(adv(s'), pi(s'));
-    perturbed = pi'(adv(s')), the value of the perturbed state under the policy (costs one more actor pass)."""
+    """Action in the adversarial term: clean = pi'(s'), as Algorithm 1 line 7 writes Q'(adv(s'), pi(s')), and FGSM
+    differentiates Q' with that action held; perturbed = pi'(adv(s')), the gradient flowing through the target
+    actor too (ReBRAC: +38% FLOPs per update over the base algorithm instead of +25%)."""
     penalty_at: Literal["clean", "perturbed"] = "clean"
     """Where ReBRAC's next-action penalty ||a~ - a'||^2 is taken in the adversarial term when action is perturbed:
     clean = at the clean next action (the dataset's a' was taken at s', not at adv(s')); perturbed = at pi'(adv(s'))."""

@@ -31,6 +31,7 @@ import tyro
 from matplotlib.figure import Figure
 
 from raorl.data.registry import LEVELS, LOCAL_TASKS, family_of
+from raorl.sweep import dataset_slug
 
 Cell = tuple[float, float | None]
 """(mean, std) of a score; std None where the paper prints a single number."""
@@ -88,10 +89,15 @@ class Method:
     """What was trained: a base algorithm, with or without the adversary, and its settings."""
 
     algo: str
+    """Base algorithm (rebrac, td3bc, iql)."""
     adversary: bool
+    """Trained with the relaxed state adversary."""
     eps: float | None = None
+    """Adversary radius given explicitly; None = the per-dataset default."""
     alpha: float | None = None
+    """Relaxation weight given explicitly; None = the per-dataset default."""
     overrides: tuple[str, ...] = ()
+    """The run's further algorithm overrides (TrainConfig.set)."""
 
     @property
     def base_label(self) -> str:
@@ -120,10 +126,12 @@ class Run:
 
     run_dir: Path
     dataset: str
+    """Dataset id or path the run was trained on (config.json's dataset)."""
     method: Method
     steps: int
     """Configured updates per seed."""
     batch_size: int
+    """Minibatch size the algorithm used."""
     history: tuple[dict[str, Any], ...]
     """metrics.jsonl rows."""
 
@@ -269,6 +277,7 @@ class Score:
     """Final scores of one (dataset, method) cell, one per seed, over every run of the cell."""
 
     per_seed: dict[int, float]
+    """seed -> normalised score of its last evaluation."""
     complete: bool
     """Every seed reached the configured number of updates."""
     budgets: frozenset[tuple[int, int]]
@@ -433,6 +442,7 @@ class Curve:
     """One method's robustness curve on one dataset: magnitude -> per-seed mean scores."""
 
     points: dict[float, list[float]]
+    """magnitude -> the per-seed mean normalised scores at it."""
 
     def mean(self, x: float) -> float:
         return float(np.mean(self.points[x]))
@@ -561,7 +571,7 @@ def learning_curves(runs: Sequence[Run], out_dir: Path) -> list[Path]:
         ax.set_title(dataset, fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-        path = out_dir / "curves" / f"{_slug(dataset)}.png"
+        path = out_dir / "curves" / f"{dataset_slug(dataset)}.png"
         path.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=120)
         paths.append(path)
@@ -585,16 +595,11 @@ def robustness_figures(pairs: Sequence[tuple[Run, Any]], out_dir: Path) -> list[
         for suffix, keep, plot in plots:
             chosen = [r for r in records if keep(r)]
             if chosen:
-                path = out_dir / "robustness" / f"{_slug(dataset)}{suffix}.png"
+                path = out_dir / "robustness" / f"{dataset_slug(dataset)}{suffix}.png"
                 path.parent.mkdir(parents=True, exist_ok=True)
                 plot(chosen, path)
                 paths.append(path)
     return paths
-
-
-def _slug(dataset: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]", "_", Path(dataset).stem if dataset.endswith(".hdf5") else
-                  dataset.removeprefix("raorl/").replace("/", "-"))
 
 
 # --------------------------------------------------------------------------- the report

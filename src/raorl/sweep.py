@@ -216,11 +216,14 @@ class TrialStatus:
     """Where one trial stands, read from its directory."""
 
     name: str
+    """Trial name."""
     state: Literal["done", "robustness", "partial", "failed", "pending"]
     """done: trained and evaluated; robustness: trained, robustness missing; partial: checkpoint at
     `step`; failed: the last attempt raised (see its ERROR file; a rerun retries); pending: not started."""
     step: int
+    """Updates done (per seed): from DONE, else from the last checkpoint."""
     steps: int
+    """Updates the trial is configured for."""
 
 
 @dataclass
@@ -228,6 +231,7 @@ class SweepResult:
     """What one call of run_sweep did."""
 
     out_dir: Path
+    """The sweep's output directory (absolute)."""
     status: list[TrialStatus]
     """Status of every trial after the call."""
     ran: list[str] = field(default_factory=list)

@@ -133,8 +133,9 @@ def test_iql_updates_every_network_every_step() -> None:
         assert not leaves_equal(getattr(before, part), getattr(after, part)), part
 
 
-def vmapped_update(algo: str) -> Any:
-    return jax.jit(jax.vmap(ALGOS[algo].update, in_axes=(0, None, None)), static_argnums=2)
+# the train loop's shape of the update: jit of vmap over seeds (one object per algorithm, so equal
+# static configs share a compilation across tests)
+VMAPPED = {name: jax.jit(jax.vmap(m.update, in_axes=(0, None, None)), static_argnums=2) for name, m in ALGOS.items()}
 
 
 def init_seeds(algo: str, cfg: Any, n: int = 2) -> Any:
@@ -146,10 +147,11 @@ def init_seeds(algo: str, cfg: Any, n: int = 2) -> Any:
 
 @pytest.mark.parametrize("algo", list(ALGOS))
 def test_jit_and_vmap_over_seeds(algo: str) -> None:
-    cfg = raorl_config(algo)
+    # ReBRAC's alpha = 1 compilation is reused by the next test
+    cfg = raorl_config(algo, alpha=1.0) if algo == "rebrac" else raorl_config(algo)
     states = init_seeds(algo, cfg)
     batch = random_batches(1)[0]
-    new, metrics = vmapped_update(algo)(states, batch, cfg)
+    new, metrics = VMAPPED[algo](states, batch, cfg)
     assert metrics["critic_loss"].shape == (2,) and bool(jnp.all(jnp.isfinite(metrics["critic_loss"])))
     kernel = jax.tree_util.tree_leaves(new.critic)[-1]
     assert kernel.shape[0] == 2 and not np.array_equal(kernel[0], kernel[1])
@@ -166,8 +168,8 @@ def test_jitted_alpha_one_matches_the_base_algorithm() -> None:
     algo, cfg = "rebrac", raorl_config("rebrac", alpha=1.0)
     states = init_seeds(algo, cfg)
     for batch in random_batches(2):
-        base, _ = vmapped_update(algo)(states, batch, base_config(algo))
-        raorl, _ = vmapped_update(algo)(states, batch, cfg)
+        base, _ = VMAPPED[algo](states, batch, base_config(algo))
+        raorl, _ = VMAPPED[algo](states, batch, cfg)
         for x, y in zip(jax.tree_util.tree_leaves(base), jax.tree_util.tree_leaves(raorl)):
             np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-7)
         states = base

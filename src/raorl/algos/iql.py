@@ -83,7 +83,7 @@ class State(struct.PyTreeNode):
     obs_mean: jax.Array
     obs_std: jax.Array
     adv_eps: jax.Array
-    """Adversary radius per state dimension in network units."""
+    """Adversary radius per state dimension in network units, fixed at init from cfg.adversary.eps_scale."""
     adv_low: jax.Array
     adv_high: jax.Array
     """Dataset observation range in network units (infinite unless given; used by clip_to_data)."""

@@ -5,7 +5,8 @@ r + gamma * (1 - d) * min_i Q'_i(s', a~'), a~' = clip(pi'(s') + clip(noise), -1,
 ``policy_freq``-th update (update counter % policy_freq == 0, counted from 0) the actor takes one
 step on its loss against the freshly updated critics and both target networks move by Polyak
 averaging. With the adversary enabled the next-state value is the relaxed mixture of Eq. 7, the
-value pushed down being min_i Q'_i(s', a~'(s')) with the same smoothing noise as the clean term.
+value pushed down being min_i Q'_i(s', a~') with the same smoothing noise as the clean term, whose
+forward pass it shares.
 """
 
 from __future__ import annotations
@@ -94,7 +95,7 @@ class State(struct.PyTreeNode):
     obs_mean: jax.Array
     obs_std: jax.Array
     adv_eps: jax.Array
-    """Adversary radius per state dimension in network units."""
+    """Adversary radius per state dimension in network units, fixed at init from cfg.adversary.eps_scale."""
     adv_low: jax.Array
     adv_high: jax.Array
     """Dataset observation range in network units (infinite unless given; used by clip_to_data)."""
@@ -153,27 +154,36 @@ def td3_update(
     def target_q(s: jax.Array, a: jax.Array) -> jax.Array:
         return critic.apply(state.critic_target, s, a).min(0)
 
-    def value_fn(s: jax.Array) -> tuple[jax.Array, jax.Array]:
-        a = jnp.clip(actor.apply(state.actor_target, s) + noise, -1.0, 1.0)
+    def next_action(s: jax.Array) -> jax.Array:
+        return jnp.clip(actor.apply(state.actor_target, s) + noise, -1.0, 1.0)
+
+    def policy_value(s: jax.Array) -> tuple[jax.Array, jax.Array]:
+        a = next_action(s)
         return target_q(s, a), a
 
     def penalised(q: jax.Array, a: jax.Array) -> jax.Array:
         return q - critic_bc * losses.bc_penalty(a, batch.next_actions) if critic_bc else q
 
     if adv_cfg.enabled:
+        # value_fn is the adversarial term as it will be evaluated at adv(s'), so FGSM follows its
+        # gradient: with the clean action a~(s') held fixed, or through the target actor
+        if adv_cfg.action == "clean":
+            a_next = next_action(batch.next_observations)
+
+            def value_fn(s: jax.Array) -> tuple[jax.Array, jax.Array]:
+                return target_q(s, a_next), a_next
+        else:
+            value_fn = policy_value
         bounds = (state.adv_low, state.adv_high)
         adv_obs, q_clean, a_clean = adversary.perturb_and_value(
             k_adv, batch.next_observations, value_fn, state.adv_eps, adv_cfg, bounds
         )
-        if adv_cfg.action == "clean":
-            q_adv, a_adv = target_q(adv_obs, a_clean), a_clean
-        else:
-            q_adv, a_adv = value_fn(adv_obs)
+        q_adv, a_adv = value_fn(adv_obs)
         clean_v = penalised(q_clean, a_clean)
         adv_v = penalised(q_adv, a_clean if adv_cfg.penalty_at == "clean" else a_adv)
         next_v = adversary.relax(clean_v, adv_v, adv_cfg.alpha)
     else:
-        clean_v = next_v = penalised(*value_fn(batch.next_observations))
+        clean_v = next_v = penalised(*policy_value(batch.next_observations))
     target = batch.rewards + cfg.gamma * (1.0 - batch.dones) * next_v
 
     def critic_loss(params: Any) -> tuple[jax.Array, jax.Array]:

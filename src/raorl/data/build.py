@@ -8,7 +8,8 @@ on Gymnasium's v5 tasks:
 * ``expert``: 1M steps of the best checkpoint (highest evaluation return);
 * ``medium``: 1M steps of the checkpoint whose return is closest to a third of the expert's;
 * ``medium-replay``: SAC's replay buffer up to the medium checkpoint, reproduced by rolling out
-  every checkpoint from step 0 to the medium one for as many steps as training spent at it;
+  every checkpoint from step 0 to the medium one (included) for as many steps as training spent
+  at it: checkpoint k acted for steps [k, next checkpoint);
 * ``medium-expert``: the medium and the expert datasets' episodes, concatenated (2M).
 
 All policies act stochastically, as SAC does when it collects data. The ``-small`` variants
@@ -16,8 +17,9 @@ divide every step budget by 10. A step budget ends with a partial episode, recor
 truncated, as in D4RL.
 
 Determinism: each episode is a function of (seed, stream, episode index) only. Its reset seed
-and the action noise at each of its steps are derived from those, so the lock-step batching of
-environments (which episodes run beside which) cannot change the data.
+and the action noise at each of its steps are derived from those, and the actor always runs on a
+batch of the same shape, so the lock-step batching of environments (which episodes run beside
+which, and how many) cannot change the data, down to the last bit.
 """
 
 from __future__ import annotations
@@ -62,6 +64,7 @@ SMALL_DIVISOR = 10
 MAX_LANES = 32
 """Most environments stepped in lock-step. The actor always sees a batch of this many rows (idle
 ones padded): a matmul's rounding can depend on the batch shape, never on the other rows."""
+
 
 def local_ids() -> list[str]:
     """Every locally buildable id: 3 families x 5 levels, full and ``-small``."""
