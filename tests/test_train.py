@@ -51,11 +51,24 @@ def test_seeds_differ_and_are_reproducible(hopper_hdf5: Path, tmp_path: Path) ->
 
 
 @pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql"])
-def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Path) -> None:
+def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Path,
+                                     monkeypatch: pytest.MonkeyPatch) -> None:
     full = train(tiny_cfg(hopper_hdf5, tmp_path / "full", algo=algo), progress=False)
-    half = train(tiny_cfg(hopper_hdf5, tmp_path / "half", algo=algo, steps=20), progress=False)
-    assert half.step == 20
-    resumed = train(tiny_cfg(hopper_hdf5, tmp_path / "half", algo=algo, resume=True), progress=False)
+
+    # kill the second run right after its first checkpoint, as a Ctrl-C or an OOM kill would
+    real_save = train_mod.save_state
+
+    def save_then_die(*args, **kwargs):
+        real_save(*args, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(train_mod, "save_state", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        train(tiny_cfg(hopper_hdf5, tmp_path / "cut", algo=algo), progress=False)
+    monkeypatch.setattr(train_mod, "save_state", real_save)
+    assert load_run(tmp_path / "cut").step == 20
+
+    resumed = train(tiny_cfg(hopper_hdf5, tmp_path / "cut", algo=algo, resume=True), progress=False)
     assert resumed.step == 40
     s_full, s_res = load_run(full.run_dir).states, load_run(resumed.run_dir).states
     for x, y in zip(jax.tree_util.tree_leaves(s_full), jax.tree_util.tree_leaves(s_res)):
@@ -89,7 +102,6 @@ def test_nan_guard_keeps_last_good_checkpoint(hopper_hdf5: Path, tmp_path: Path,
     out = tmp_path / "nan"
     with pytest.raises(TrainingDiverged, match="non-finite"):
         train(tiny_cfg(hopper_hdf5, out), progress=False)
-    assert json.loads((out / "checkpoint" / "meta.json").read_text())["step"] == 20
     assert load_run(out).step == 20
 
 

@@ -417,7 +417,7 @@ def run_trial(trial: Trial, out_dir: str | Path, log: Log = print) -> dict[str, 
     A trial whose DONE marker exists is not retrained; its marker must record the same train
     config (a changed spec with an old output directory is an error, not a silent mix).
     """
-    from raorl.train import train
+    from raorl.train import STATE_FILE, train
 
     run_dir = trial_dir(out_dir, trial.name)
     done_path = run_dir / DONE_FILE
@@ -430,7 +430,7 @@ def run_trial(trial: Trial, out_dir: str | Path, log: Log = print) -> dict[str, 
                 raise ValueError(f"{done_path}: field train.{changed[0]} is {marker['train'].get(changed[0])!r} but "
                                  f"the spec says {wanted[changed[0]]!r}; use another output directory")
         else:
-            resume = (run_dir / "checkpoint" / "meta.json").exists()
+            resume = (run_dir / "checkpoint" / STATE_FILE).exists()
             if not resume and (run_dir / "metrics.jsonl").exists():
                 # rows appended before the first checkpoint of an interrupted start would be duplicated
                 (run_dir / "metrics.jsonl").unlink()

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import platform
 import time
 from dataclasses import dataclass, field
@@ -29,6 +28,8 @@ from raorl import algos
 from raorl.checkpoint import load_state, save_params, save_state
 from raorl.data import Batch, TransitionDataset, load
 from raorl.evaluation import normalized_score, run_episodes
+
+STATE_FILE = "state.msgpack"
 
 DEFAULT_DATASET = "raorl/hopper/medium-small-v0"
 """The embedded default: 100k transitions of the shipped hopper medium policy, built in about a minute."""
@@ -159,25 +160,33 @@ def train_chunk(
 
 def init_states(algo: ModuleType, acfg: Any, seed: int, n_seeds: int, ds: TransitionDataset,
                 mean: np.ndarray, std: np.ndarray) -> tuple[Any, jax.Array]:
+    """Algorithm states of seeds seed..seed+n_seeds-1 (leading seed axis) and their sampling keys."""
     obs_dim, act_dim = ds.observations.shape[1], ds.actions.shape[1]
     keys = jax.vmap(jax.random.PRNGKey)(jnp.arange(seed, seed + n_seeds))
     init_keys, loop_keys = jax.vmap(jax.random.split, out_axes=1)(keys)
-    init = lambda k: algo.init(k, obs_dim, act_dim, acfg, mean, std, ds.stats.state_diff)  # noqa: E731
-    return jax.vmap(init)(init_keys), loop_keys
+    # jitted: an op-by-op vmapped flax init costs tens of seconds on the CPU
+    init = jax.jit(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, mean, std, ds.stats.state_diff)))
+    return init(init_keys), loop_keys
 
 
 def slice_seed(tree: Any, k: int) -> Any:
     return jax.tree_util.tree_map(lambda x: x[k], tree)
 
 
-def evaluate_states(algo: ModuleType, acfg: Any, states: Any, n_seeds: int, env_id: str,
+@partial(jax.jit, static_argnames=("algo_name", "acfg"))
+def act_batch(state: Any, obs: jax.Array, algo_name: str, acfg: Any) -> jax.Array:
+    """Deterministic actions of one seed's policy for raw observations; compiled once per config."""
+    return algos.ALGOS[algo_name].act(state, obs, acfg)
+
+
+def evaluate_states(algo_name: str, acfg: Any, states: Any, n_seeds: int, env_id: str,
                     episodes: int, eval_seed: int, ref: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
     """Normalised score (mean, std over episodes) of every seed's deterministic policy."""
-    act = jax.jit(partial(algo.act, cfg=acfg))
     means, stds = np.zeros(n_seeds), np.zeros(n_seeds)
     for k in range(n_seeds):
         state = slice_seed(states, k)
-        stats = run_episodes(lambda: gym.make(env_id), lambda o: act(state, o), episodes, seed=eval_seed)
+        policy = lambda o, state=state: act_batch(state, o, algo_name, acfg)  # noqa: E731
+        stats = run_episodes(lambda: gym.make(env_id), policy, episodes, seed=eval_seed)
         scores = normalized_score(stats.returns, *ref)
         means[k], stds[k] = scores.mean(), scores.std()
     return means, stds
@@ -215,9 +224,9 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         raise ValueError("steps, seeds, eval_every and eval_episodes must all be >= 1")
     run_dir = Path(cfg.out) if cfg.out else default_run_dir(cfg)
     ckpt_dir = run_dir / "checkpoint"
-    if cfg.resume and not (ckpt_dir / "meta.json").exists():
+    if cfg.resume and not (ckpt_dir / STATE_FILE).exists():
         raise FileNotFoundError(f"--resume: no checkpoint in {ckpt_dir}")
-    if not cfg.resume and (ckpt_dir / "meta.json").exists():
+    if not cfg.resume and (ckpt_dir / STATE_FILE).exists():
         raise FileExistsError(f"{run_dir} already holds a run; pass --resume to continue it or choose another --out")
 
     ds = load(cfg.dataset)
@@ -234,13 +243,12 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     step = 0
     history: list[dict[str, Any]] = []
     if cfg.resume:
-        meta = json.loads((ckpt_dir / "meta.json").read_text())
         saved = json.loads((run_dir / "config.json").read_text())["train"]
         for key in ("dataset", "algo", "adversary", "alpha", "eps", "seeds", "seed", "batch_size", "eval_every", "set"):
             if _jsonable(getattr(cfg, key)) != saved[key]:
                 raise ValueError(f"--resume: {key} differs from the saved run ({saved[key]!r})")
-        states, keys = load_state(ckpt_dir / "state.msgpack", (states, keys))
-        step = int(meta["step"])
+        states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))
+        step = int(saved_step)
         history = [r for r in _read_jsonl(run_dir / "metrics.jsonl") if r["step"] <= step]
         _write_jsonl(run_dir / "metrics.jsonl", history)
         log(f"resuming {run_dir} at step {step}")
@@ -271,7 +279,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                     f"non-finite {', '.join(bad)} between steps {step} and {step + n}; "
                     f"the last good checkpoint (step {step}) is in {ckpt_dir}")
             states, keys, step = new_states, new_keys, step + n
-            means, stds = evaluate_states(algo, acfg, states, cfg.seeds, ds.env_id, cfg.eval_episodes,
+            means, stds = evaluate_states(cfg.algo, acfg, states, cfg.seeds, ds.env_id, cfg.eval_episodes,
                                           eval_seed=cfg.seed * 1_000_003 + step, ref=ref)
             scores = means
             rows = []
@@ -284,8 +292,9 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                         writer.add_scalar(f"seed{cfg.seed + k}/{m}", v, step)
             history.extend(rows)
             _append_jsonl(run_dir / "metrics.jsonl", rows)
-            save_state(ckpt_dir / "state.msgpack", (states, keys))
-            (ckpt_dir / "meta.json").write_text(json.dumps({"step": step}))
+            # one atomic file holds states, keys and step, so a kill at any point leaves a consistent checkpoint
+            save_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(step)))
+            (ckpt_dir / "meta.json").write_text(json.dumps({"step": step}))  # for humans and `raorl sweep --status`
             bar.update(n)
             bar.set_postfix(upd_s=f"{n / elapsed:.0f}", score=f"{np.mean(means):.1f}")
     finally:
@@ -361,7 +370,7 @@ class TrainedRun:
 def load_run(run_dir: str | Path) -> TrainedRun:
     """Rebuild the algorithm config and the checkpointed states of every seed from a run directory."""
     run_dir = Path(run_dir)
-    cfg_path, ckpt = run_dir / "config.json", run_dir / "checkpoint" / "state.msgpack"
+    cfg_path, ckpt = run_dir / "config.json", run_dir / "checkpoint" / STATE_FILE
     for p in (cfg_path, ckpt):
         if not p.exists():
             raise FileNotFoundError(f"{run_dir} is not a raorl run directory: {p.name} is missing")
@@ -374,9 +383,10 @@ def load_run(run_dir: str | Path) -> TrainedRun:
     n = train_cfg.seeds
     zeros = np.zeros(obs_dim, np.float32)
     keys = jax.vmap(jax.random.PRNGKey)(jnp.arange(n))
-    template = jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, zeros, zeros + 1, zeros))(keys)
-    states, _ = load_state(ckpt, (template, keys))
-    step = json.loads((run_dir / "checkpoint" / "meta.json").read_text())["step"]
+    template = jax.eval_shape(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, zeros, zeros + 1, zeros)), keys)
+    template = jax.tree_util.tree_map(lambda s: np.zeros(s.shape, s.dtype), template)
+    states, _, step = load_state(ckpt, (template, keys, np.int64(0)))
+    step = int(step)
     return TrainedRun(run_dir, config, algo, acfg, states, step)
 
 
@@ -384,12 +394,10 @@ def evaluate_run(run_dir: str | Path, episodes: int = 10, seed: int = 12345) -> 
     """Re-evaluate every seed of a run (``raorl eval``)."""
     run = load_run(run_dir)
     c = run.config
-    means, stds = evaluate_states(run.algo, run.acfg, run.states, len(run.seeds), c["env_id"], episodes,
+    means, stds = evaluate_states(run.config["train"]["algo"], run.acfg, run.states, len(run.seeds), c["env_id"], episodes,
                                   eval_seed=seed, ref=(c["ref_min_score"], c["ref_max_score"]))
     return {"run_dir": str(run_dir), "step": run.step, "seeds": run.seeds, "episodes": episodes,
             "score_mean": means.tolist(), "score_std": stds.tolist(),
             "mean_over_seeds": float(means.mean()), "std_over_seeds": float(means.std())}
 
 
-def steps_per_eval(total: int, every: int) -> int:
-    return math.ceil(total / every)

@@ -239,7 +239,7 @@ def plan_segments(level: str, manifest: BehaviourManifest, small: bool = False, 
 # --- rollouts ---------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Episode:
     """One recorded episode; ``observations`` has one row more than ``actions`` (the final state)."""
 
