@@ -29,3 +29,18 @@ def test_npz_export_matches_jax(algo: str, hopper_hdf5: Path, tmp_path: Path) ->
     sess = ort.InferenceSession(str(onnx_path))
     (got,) = sess.run(None, {"obs": obs})
     np.testing.assert_allclose(got, expected, atol=1e-5)
+
+
+def test_numpy_actor_matches_flax_with_layer_norm(tmp_path: Path) -> None:
+    import jax
+
+    from raorl.export import actor_layers, save_npz
+    from raorl.networks import DeterministicActor
+
+    actor = DeterministicActor(3, (16, 16), layer_norm=True, bias_const=0.1)
+    params = actor.init(jax.random.PRNGKey(0), np.zeros((1, 5), np.float32))
+    mean, std = np.full(5, 0.5, np.float32), np.full(5, 2.0, np.float32)
+    path = save_npz(tmp_path / "a.npz", actor_layers(params), mean, std, meta={"algo": "test"})
+    obs = np.random.default_rng(1).normal(size=(8, 5)).astype(np.float32)
+    expected = np.asarray(actor.apply(params, (obs - mean) / std))
+    np.testing.assert_allclose(NumpyActor.load(path)(obs), expected, atol=1e-5)

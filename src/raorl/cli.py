@@ -177,8 +177,24 @@ def _cmd_robustness(args: RobustnessArgs) -> None:
         print(line)
 
 
+def _cmd_sweep(args: Any) -> None:
+    from raorl.sweep import run_sweep_cli
+
+    for line in run_sweep_cli(args):
+        print(line)
+
+
+def _cmd_report(args: Any) -> None:
+    from raorl.report import run_report_cli
+
+    for line in run_report_cli(args):
+        print(line)
+
+
 def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
     from raorl.data.behaviour import SACConfig
+    from raorl.report import ReportArgs
+    from raorl.sweep import SweepArgs
     from raorl.train import TrainConfig
 
     return {
@@ -186,6 +202,8 @@ def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
         "eval": (EvalArgs, _cmd_eval),
         "export": (ExportArgs, _cmd_export),
         "robustness": (RobustnessArgs, _cmd_robustness),
+        "sweep": (SweepArgs, _cmd_sweep),
+        "report": (ReportArgs, _cmd_report),
         "data info": (DataInfoArgs, _cmd_data_info),
         "data list": (DataListArgs, _cmd_data_list),
         "data build": (DataBuildArgs, _cmd_data_build),
@@ -203,6 +221,8 @@ commands:
   eval              re-evaluate a trained run
   export            export actors for numpy-only deployment (npz, onnx)
   robustness        evaluate runs under observation attacks or changed dynamics
+  sweep             run a grid of trials from a YAML spec on Ray Tune (resumable)
+  report            the paper's tables and figures from result files
   data info         statistics of a dataset
   data list         known datasets and whether they are present
   data build        build a raorl/<task>/<level>-v0 dataset locally

@@ -55,11 +55,11 @@ class NumpyActor:
             x = x @ layer["kernel"] + layer["bias"]
             if i == len(self.layers) - 1:
                 break
-            if "ln_scale" in layer:
+            x = np.maximum(x, 0.0)
+            if "ln_scale" in layer:  # after the ReLU, as raorl.networks.MLP
                 mu = x.mean(-1, keepdims=True)
                 var = x.var(-1, keepdims=True)
                 x = (x - mu) / np.sqrt(var + 1e-6) * layer["ln_scale"] + layer["ln_bias"]
-            x = np.maximum(x, 0.0)
         # IQL's Gaussian head: the first act_dim outputs are the mean (its log-std is a parameter)
         return self.max_action * np.tanh(x)
 
@@ -105,12 +105,12 @@ def save_onnx(path: str | Path, layers: list[dict[str, np.ndarray]], obs_mean: n
         cur = f"z{i}"
         if i == len(layers) - 1:
             break
+        nodes.append(helper.make_node("Relu", [cur], [f"r{i}"]))
+        cur = f"r{i}"
         if "ln_scale" in layer:
             inits += [numpy_helper.from_array(layer["ln_scale"], f"g{i}"), numpy_helper.from_array(layer["ln_bias"], f"beta{i}")]
             nodes.append(helper.make_node("LayerNormalization", [cur, f"g{i}", f"beta{i}"], [f"n{i}"], axis=-1, epsilon=1e-6))
             cur = f"n{i}"
-        nodes.append(helper.make_node("Relu", [cur], [f"r{i}"]))
-        cur = f"r{i}"
     nodes += [helper.make_node("Tanh", [cur], ["t"]), helper.make_node("Mul", ["t", "max_action"], ["action"])]
     graph = helper.make_graph(
         nodes, "raorl_actor",

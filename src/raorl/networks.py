@@ -41,22 +41,27 @@ def uniform_init(scale: float) -> Initializer:
 
 
 class MLP(nn.Module):
-    """ReLU MLP with optional LayerNorm after every hidden layer (ReBRAC's critic uses it)."""
+    """ReLU MLP with optional LayerNorm after every hidden activation (ReBRAC's critic uses it).
+
+    The order Dense -> ReLU -> LayerNorm is CORL's ReBRAC (taken from EDAC).
+    """
 
     hidden_dims: Sequence[int]
     out_dim: int
     layer_norm: bool = False
     out_scale: float | None = 1e-3
     """Half-width of the uniform init of the output layer; None gives the fan-in default."""
+    bias_const: float | None = None
+    """Constant init of the hidden biases (CORL's ReBRAC / EDAC: 0.1); None: PyTorch's fan-in uniform."""
 
     @nn.compact
     def __call__(self, x: jax.Array) -> jax.Array:
         for width in self.hidden_dims:
             fan_in = x.shape[-1]
-            x = nn.Dense(width, kernel_init=torch_kernel_init(), bias_init=torch_bias_init(fan_in))(x)
+            binit = torch_bias_init(fan_in) if self.bias_const is None else nn.initializers.constant(self.bias_const)
+            x = nn.relu(nn.Dense(width, kernel_init=torch_kernel_init(), bias_init=binit)(x))
             if self.layer_norm:
                 x = nn.LayerNorm()(x)
-            x = nn.relu(x)
         fan_in = x.shape[-1]
         if self.out_scale is None:
             kinit, binit = torch_kernel_init(), torch_bias_init(fan_in)
@@ -72,10 +77,11 @@ class DeterministicActor(nn.Module):
     hidden_dims: Sequence[int] = (256, 256, 256)
     layer_norm: bool = False
     max_action: float = 1.0
+    bias_const: float | None = None
 
     @nn.compact
     def __call__(self, obs: jax.Array) -> jax.Array:
-        out = MLP(self.hidden_dims, self.action_dim, self.layer_norm, out_scale=1e-3)(obs)
+        out = MLP(self.hidden_dims, self.action_dim, self.layer_norm, out_scale=1e-3, bias_const=self.bias_const)(obs)
         return self.max_action * jnp.tanh(out)
 
 
@@ -126,11 +132,12 @@ class Critic(nn.Module):
 
     hidden_dims: Sequence[int] = (256, 256, 256)
     layer_norm: bool = False
+    bias_const: float | None = None
 
     @nn.compact
     def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
         x = jnp.concatenate([obs, action], axis=-1)
-        return MLP(self.hidden_dims, 1, self.layer_norm, out_scale=3e-3)(x).squeeze(-1)
+        return MLP(self.hidden_dims, 1, self.layer_norm, out_scale=3e-3, bias_const=self.bias_const)(x).squeeze(-1)
 
 
 class CriticEnsemble(nn.Module):
@@ -139,6 +146,7 @@ class CriticEnsemble(nn.Module):
     hidden_dims: Sequence[int] = (256, 256, 256)
     layer_norm: bool = False
     num_critics: int = 2
+    bias_const: float | None = None
 
     @nn.compact
     def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
@@ -150,7 +158,7 @@ class CriticEnsemble(nn.Module):
             out_axes=0,
             axis_size=self.num_critics,
         )
-        return ensemble(self.hidden_dims, self.layer_norm)(obs, action)
+        return ensemble(self.hidden_dims, self.layer_norm, self.bias_const)(obs, action)
 
 
 class ValueNet(nn.Module):

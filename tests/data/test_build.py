@@ -276,5 +276,6 @@ def test_datasets_doc(built: dict[str, Path], tmp_path: Path) -> None:
     assert ours[10].startswith("0: 1,500")
     assert "| `raorl/walker2d/medium-replay-v0` | not built |" in text and "| n/a | 1,093 |" in text
     assert "TFDS" in text and "v5" in text and "our own SAC" in text
+    assert "- hopper (random): seed 0, checkpoints up to step 0 (SAC training not finished" in text
     small = write_datasets_doc(tmp_path / "small.md", small=True, root=built["a"]).read_text()
     assert small.count("not built") == 15 and "raorl/hopper/medium-small-v0" in small

@@ -40,6 +40,8 @@ class Config(TD3Base):
     """Minibatch size (used by the train loop)."""
     critic_layer_norm: bool = True
     """LayerNorm after every hidden layer of the critics (ReBRAC: on)."""
+    hidden_bias_init: float | None = 0.1
+    """Constant init of hidden-layer biases (CORL's ReBRAC, after EDAC: 0.1)."""
     normalize_states: bool = False
     """The train loop normalises states with the dataset's mean and std (CORL's ReBRAC: off)."""
     actor_bc: float = 0.01

@@ -60,6 +60,8 @@ class TD3Base:
     """Size of the critic ensemble (the target is the minimum over it)."""
     critic_layer_norm: bool = False
     """LayerNorm after every hidden layer of the critics."""
+    hidden_bias_init: float | None = None
+    """Constant init of hidden-layer biases; None: PyTorch's fan-in uniform (TD3+BC). ReBRAC: 0.1 (CORL)."""
     normalize_states: bool = True
     """The train loop normalises states with the dataset's mean and std."""
     normalize_reward: bool = False
@@ -103,7 +105,8 @@ class State(struct.PyTreeNode):
 
 
 def networks(act_dim: int, cfg: TD3Base) -> tuple[DeterministicActor, CriticEnsemble]:
-    return DeterministicActor(act_dim, cfg.hidden_dims), CriticEnsemble(cfg.hidden_dims, cfg.critic_layer_norm, cfg.num_critics)
+    return (DeterministicActor(act_dim, cfg.hidden_dims, bias_const=cfg.hidden_bias_init),
+            CriticEnsemble(cfg.hidden_dims, cfg.critic_layer_norm, cfg.num_critics, bias_const=cfg.hidden_bias_init))
 
 
 def init(

@@ -641,7 +641,7 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
         " | D4RL v2 transitions | D4RL v2 episodes | D4RL v2 normalised mean | checkpoints (step: steps) |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
-    notes = []
+    built: dict[tuple[str, int, int, bool], list[str]] = {}  # (family, seed, last checkpoint, complete) -> levels
     for family in LOCAL_TASKS:
         for level in LEVELS:
             dataset_id = f"raorl/{family}/{level}{suffix}-v0"
@@ -658,10 +658,8 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
                 f" | {_fmt(s['return_min'])} | {_fmt(s['return_max'])} | {_fmt(s['normalized_mean'])}"
                 f" | {d4rl} | {ckpts} |"
             )
-            if not info["training_complete"]:
-                last = info["checkpoints_available"][-1]
-                notes.append(f"`{dataset_id}` was built while SAC training was at step {last:,}"
-                             f" (seed {info['seed']}); its medium/expert choice may change once training ends.")
+            key = (family, info["seed"], info["checkpoints_available"][-1], info["training_complete"])
+            built.setdefault(key, []).append(level)
     lines += [
         "",
         "Sources for the D4RL columns: episodes are the sizes of the 'train' split of the TFDS catalog's"
@@ -669,8 +667,12 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
         " transitions are the collection budgets in D4RL's Dataset Reproducibility Guide (1M per policy,"
         " medium-expert = medium + expert). \"n/a\": a published figure we could not verify.",
     ]
-    if notes:
-        lines += ["", "Notes:", ""] + [f"- {n}" for n in notes]
+    if built:
+        lines += ["", "Built from:", ""]
+    for (family, seed, last, complete), levels in built.items():
+        state = "training finished" if complete else \
+            "SAC training not finished: medium and expert may change once it is; rebuild with --overwrite"
+        lines.append(f"- {family} ({', '.join(levels)}): seed {seed}, checkpoints up to step {last:,} ({state}).")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
