@@ -12,7 +12,7 @@ Method: every contender is called once untimed (that call compiles; its extra ti
 run is reported as compile time), then ``repeats`` rounds each run every contender once, the order
 rotated per round (A B C, B C A, ...); figures are medians over rounds, ratios are medians of the
 per-round ratios (the two sides of a ratio ran seconds apart). FLOPs per update are XLA's own count
-(``cost_analysis`` of one compiled ``algo.update``), set against an fp32 1024x256x256 matmul
+(``cost_analysis`` of one lowered ``algo.update``), set against an fp32 1024x256x256 matmul
 measured in the same rounds. Each thread setting runs in its own subprocess, because XLA reads
 XLA_FLAGS once at import.
 
@@ -74,7 +74,7 @@ class BenchConfig:
     d3rlpy_updates: int = 20
     """d3rlpy steps per timed run (each one sample_transition_batch + update, timed as a whole run)."""
     d3rlpy: bool = True
-    """Also run d3rlpy's ReBRAC / TD3+BC / IQL in the same process (needs the bench extra)."""
+    """Also run d3rlpy's ReBRAC / TD3+BC / IQL in the same process (needs torch and d3rlpy, see docs/performance.md)."""
     threads: tuple[Threads, ...] = ("all", "1")
     """Thread settings, one subprocess each: all = every core for XLA and torch (their defaults); 1 = one thread for both."""
     transitions: int = 200_000
@@ -204,8 +204,8 @@ def update_flops(algo_name: str, acfg: Any, states: Any, data: dict[str, jax.Arr
 
     Counted on the update alone because XLA's cost analysis counts a while loop's body once,
     whatever its trip count, so train_chunk's own count would not scale with its length. The
-    lowered module is analysed, which skips a compile per contender; its count was within 1% of
-    the compiled module's for ReBRAC at batch 256 (docs/performance.md).
+    lowered module is analysed, which saves a compile per contender; for ReBRAC at batch 256 its
+    count was within 1% of the compiled module's.
     """
     algo = algos.ALGOS[algo_name]
     state = train.slice_seed(states, 0)
@@ -356,8 +356,9 @@ def torch_matmul_contender() -> Contender:
 
 
 def machine_info() -> dict[str, Any]:
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
+    cpuinfo = Path("/proc/cpuinfo")
+    lines = cpuinfo.read_text().splitlines() if cpuinfo.exists() else []
+    cpu = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")), platform.processor())
     import flax
     import jaxlib
     import optax
@@ -468,6 +469,11 @@ def report(setting: dict[str, Any], threads: Threads) -> tuple[str, list[dict[st
         unit = " matmuls/s" if r["library"] in ("xla", "torch") else ""
         lines.append(f"| {r['label']} | {r['network']} | {r['rate']:.1f}{unit} | {min(rates):.1f}-{max(rates):.1f} | "
                      f"{r['compile_s']:.1f} | {gf} | {gfs} | {pct} | {r['cores_busy']:.2f} | {share} |")
+    torch_roof = by_label.get("torch matmul 1024x256x256", {}).get("gflops")
+    if torch_roof is not None and torch_roof < 0.5 * roof:
+        # seen on an oversubscribed machine: torch's OpenMP threads stall, which is not d3rlpy's code
+        lines += ["", f"Warning: torch's matmul ran at {100 * torch_roof / roof:.0f}% of XLA's here, so the d3rlpy "
+                      "ratios of this setting measure thread contention more than the libraries."]
     lines += ["", "| ratio (median of per-round ratios) | median | min-max |", "|---|---|---|"]
     targets: list[dict[str, Any]] = []
     for r in res:
@@ -504,13 +510,14 @@ def main(cfg: BenchConfig) -> dict[str, Any]:
         try:
             import d3rlpy  # noqa: F401
         except ImportError as e:
-            raise SystemExit(f"d3rlpy is not installed ({e}); pip install -e '.[bench]' or pass --no-d3rlpy") from e
+            raise SystemExit(f"d3rlpy is not installed ({e}): see docs/performance.md to install it, "
+                             "or pass --no-d3rlpy") from e
     settings = {t: run_setting(cfg, t) for t in cfg.threads}
     first = next(iter(settings.values()))["info"]
     out = [f"## raorl training throughput ({'quick' if cfg.quick else 'full'} run)", "",
            f"Machine: {first['cpu']}, {first['cores']} cores, {first['platform']}. Python {first['python']}, "
            f"jax {first['jax']}, jaxlib {first['jaxlib']}, flax {first['flax']}, optax {first['optax']}, numpy {first['numpy']}"
-           + (f", torch {first['torch']}, d3rlpy {first['d3rlpy']}" if "torch" in first else "") + ".",
+           + (f", torch {first['torch']}, d3rlpy {first['d3rlpy']}" if "torch" in first else "") + ".", "",
            f"Data: synthetic Hopper-shaped ({OBS_DIM} obs, {ACT_DIM} act), {cfg.transitions:,} transitions. "
            f"{cfg.repeats} interleaved rounds; per round and contender one train_chunk of {cfg.updates} updates (raorl, 1 seed), "
            f"{cfg.d3rlpy_updates} d3rlpy steps, {ROOFLINE_MATMULS} chained matmuls.", ""]

@@ -122,3 +122,25 @@ def test_bad_override_is_one_line(hopper_hdf5: Path, tmp_path: Path, capsys: pyt
     assert rc == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("raorl: error:") and "alpha" in err and "\n" not in err
+
+
+@pytest.mark.parametrize("algo", ["rebrac", "td3bc"])
+def test_unrolled_delayed_actor_equals_step_by_step(algo: str, hopper_hdf5: Path) -> None:
+    """train_chunk's static actor/critic unroll gives the same result as the per-step schedule."""
+    from raorl import algos
+    from raorl.data import load
+
+    ds = load(hopper_hdf5)
+    cfg = tiny_cfg(hopper_hdf5, None, algo=algo)
+    acfg = train_mod.algo_config(cfg, ds.name)
+    arrays, mean, std = train_mod.prepare_arrays(ds, acfg)
+    data = {k: jax.numpy.asarray(v) for k, v in arrays.items()}
+    states, keys = train_mod.init_states(algos.ALGOS[algo], acfg, 0, 2, ds, mean, std)
+    assert train_mod.update_period(acfg, 0, 6) == 2 and train_mod.update_period(acfg, 1, 6) == 1
+    a = train_mod.train_chunk(states, keys, data, algo, acfg, 6, 1)
+    b = train_mod.train_chunk(states, keys, data, algo, acfg, 6, 2)
+    for x, y in zip(jax.tree_util.tree_leaves(a[:2]), jax.tree_util.tree_leaves(b[:2])):
+        np.testing.assert_allclose(np.asarray(x), np.asarray(y), rtol=1e-5, atol=1e-6)
+    # the actor really moved (3 actor steps out of 6) and the critic-only steps left the target alone
+    assert not np.array_equal(np.asarray(jax.tree_util.tree_leaves(states.actor)[0]),
+                              np.asarray(jax.tree_util.tree_leaves(b[0].actor)[0]))

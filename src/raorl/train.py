@@ -138,24 +138,47 @@ def sample_batch(key: jax.Array, data: dict[str, jax.Array], batch_size: int) ->
     return Batch(**{k: jnp.take(v, idx, axis=0) for k, v in data.items()})
 
 
-@partial(jax.jit, static_argnames=("algo_name", "acfg", "n_updates"))
+@partial(jax.jit, static_argnames=("algo_name", "acfg", "n_updates", "period"))
 def train_chunk(
-    states: Any, keys: jax.Array, data: dict[str, jax.Array], algo_name: str, acfg: Any, n_updates: int
+    states: Any, keys: jax.Array, data: dict[str, jax.Array], algo_name: str, acfg: Any, n_updates: int,
+    period: int = 1,
 ) -> tuple[Any, jax.Array, dict[str, jax.Array]]:
-    """``n_updates`` updates of every seed: vmap over the seed axis of a scan over updates."""
+    """``n_updates`` updates of every seed: vmap over the seed axis of a scan over updates.
+
+    ``period`` > 1 (the TD3 family's delayed actor update, when the chunk starts on an actor step)
+    unrolls one actor+critic update and ``period - 1`` critic-only updates per scan iteration, so the
+    actor's work is skipped statically instead of computed and discarded; the result equals the
+    step-by-step schedule (actor on ``step % period == 0``).
+    """
     algo = algos.ALGOS[algo_name]
 
     def one_seed(state: Any, key: jax.Array) -> tuple[Any, jax.Array, dict[str, jax.Array]]:
-        def step(carry, _):
+        def block(carry, _):
             state, key = carry
-            key, k_batch = jax.random.split(key)
-            state, metrics = algo.update(state, sample_batch(k_batch, data, acfg.batch_size), acfg)
-            return (state, key), metrics
+            merged: dict[str, list[jax.Array]] = {}
+            for i in range(period):
+                key, k_batch = jax.random.split(key)
+                kwargs = {} if period == 1 else {"actor_step": i == 0}
+                state, metrics = algo.update(state, sample_batch(k_batch, data, acfg.batch_size), acfg, **kwargs)
+                for name, value in metrics.items():
+                    merged.setdefault(name, []).append(value)
+            return (state, key), {name: jnp.mean(jnp.stack(v)) for name, v in merged.items()}
 
-        (state, key), metrics = jax.lax.scan(step, (state, key), None, length=n_updates)
+        (state, key), metrics = jax.lax.scan(block, (state, key), None, length=n_updates // period)
         return state, key, jax.tree_util.tree_map(jnp.mean, metrics)
 
+    if keys.shape[0] == 1:
+        # a size-1 seed axis makes XLA's CPU backend run LayerNorm-backward reductions ~1.5x slower
+        # (benchmarks/throughput.py, docs/performance.md), so one seed skips the vmap
+        out = one_seed(slice_seed(states, 0), keys[0])
+        return jax.tree_util.tree_map(lambda x: x[None], out)
     return jax.vmap(one_seed)(states, keys)
+
+
+def update_period(acfg: Any, chunk_start: int, n_updates: int) -> int:
+    """The unroll period train_chunk may use: policy_freq when the chunk is aligned to it, else 1."""
+    period = int(getattr(acfg, "policy_freq", 1))
+    return period if chunk_start % period == 0 and n_updates % period == 0 else 1
 
 
 def init_states(algo: ModuleType, acfg: Any, seed: int, n_seeds: int, ds: TransitionDataset,
@@ -270,7 +293,8 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         while step < cfg.steps:
             n = min(cfg.eval_every, cfg.steps - step)
             t0 = time.perf_counter()
-            new_states, new_keys, metrics = train_chunk(states, keys, data, cfg.algo, acfg, n)
+            new_states, new_keys, metrics = train_chunk(states, keys, data, cfg.algo, acfg, n,
+                                                        update_period(acfg, step, n))
             metrics = jax.device_get(metrics)
             elapsed = time.perf_counter() - t0
             bad = [k for k, v in metrics.items() if not np.all(np.isfinite(v))]

@@ -50,10 +50,10 @@ class Config(TD3Base):
     """beta_2: weight of ||a~' - a'||^2 subtracted from the next-state value in the target (Eq. 4)."""
 
 
-def update(state: State, batch: Batch, cfg: Config) -> tuple[State, dict[str, jax.Array]]:
+def update(state: State, batch: Batch, cfg: Config, actor_step: bool | None = None) -> tuple[State, dict[str, jax.Array]]:
     """One ReBRAC update (critics every step, actor and targets every policy_freq steps)."""
 
     def objective(q: jax.Array, pi: jax.Array, data_actions: jax.Array) -> jax.Array:
         return losses.rebrac_actor_loss(q.min(0), pi, data_actions, cfg.actor_bc)
 
-    return td3_update(state, batch, cfg, objective, critic_bc=cfg.critic_bc)
+    return td3_update(state, batch, cfg, objective, critic_bc=cfg.critic_bc, actor_step=actor_step)

@@ -140,9 +140,15 @@ def init(
 
 
 def td3_update(
-    state: State, batch: Batch, cfg: TD3Base, actor_objective: ActorObjective, critic_bc: float
+    state: State, batch: Batch, cfg: TD3Base, actor_objective: ActorObjective, critic_bc: float,
+    actor_step: bool | None = None,
 ) -> tuple[State, dict[str, jax.Array]]:
     """One TD3-family update; ``critic_bc`` > 0 adds ReBRAC's next-action penalty to the target.
+
+    ``actor_step`` None decides the delayed actor update from ``state.step`` (computing the actor
+    step and keeping it only every ``policy_freq`` steps); True / False fix it statically, which
+    lets the train loop skip the actor's work on critic-only steps (the actor metrics are then
+    absent from the returned dict).
 
     Target (ReBRAC Eq. 4 with RAORL's Eq. 7): r + gamma (1 - d) relax(Q'(s', a~) - beta ||a~ - a'||^2,
     Q'(adv(s'), a~_adv) - beta ||a~_pen - a'||^2, alpha) with a~_adv and a~_pen chosen by
@@ -197,6 +203,15 @@ def td3_update(
     c_updates, critic_opt = optax.adam(cfg.critic_lr).update(c_grads, state.critic_opt, state.critic)
     critic_params = optax.apply_updates(state.critic, c_updates)
 
+    metrics = {
+        "critic_loss": c_loss,
+        "q_mean": q.min(0).mean(),
+        "target_mean": target.mean(),
+        "adv_value_drop": (clean_v - next_v).mean(),
+    }
+    if actor_step is False:
+        return state.replace(critic=critic_params, critic_opt=critic_opt, step=state.step + 1, key=key), metrics
+
     def actor_loss(params: Any) -> tuple[jax.Array, jax.Array]:
         pi = actor.apply(params, batch.observations)
         return actor_objective(critic.apply(critic_params, batch.observations, pi), pi, batch.actions), pi
@@ -205,11 +220,13 @@ def td3_update(
     a_updates, actor_opt = optax.adam(cfg.actor_lr).update(a_grads, state.actor_opt, state.actor)
     actor_params = optax.apply_updates(state.actor, a_updates)
 
-    # Under the train loop's vmap a lax.cond on the step would run both branches anyway, so the
-    # actor step is always computed and kept only on delayed-update steps.
-    do_actor = state.step % cfg.policy_freq == 0
+    # Under the train loop's vmap a lax.cond on the step would run both branches anyway, so with
+    # a dynamic decision the actor step is always computed and kept only on delayed-update steps.
+    do_actor = True if actor_step else state.step % cfg.policy_freq == 0
 
     def keep_if(new: Any, old: Any) -> Any:
+        if actor_step:
+            return new
         return jax.tree_util.tree_map(lambda n, o: jnp.where(do_actor, n, o), new, old)
 
     new_state = state.replace(
@@ -222,24 +239,17 @@ def td3_update(
         step=state.step + 1,
         key=key,
     )
-    metrics = {
-        "critic_loss": c_loss,
-        "actor_loss": a_loss,
-        "q_mean": q.min(0).mean(),
-        "target_mean": target.mean(),
-        "bc_mse": losses.bc_penalty(pi, batch.actions).mean(),
-        "adv_value_drop": (clean_v - next_v).mean(),
-    }
+    metrics |= {"actor_loss": a_loss, "bc_mse": losses.bc_penalty(pi, batch.actions).mean()}
     return new_state, metrics
 
 
-def update(state: State, batch: Batch, cfg: Config) -> tuple[State, dict[str, jax.Array]]:
+def update(state: State, batch: Batch, cfg: Config, actor_step: bool | None = None) -> tuple[State, dict[str, jax.Array]]:
     """One TD3+BC update: actor loss on the first critic (Fujimoto & Gu 2021, Eq. 3), plain TD3 target."""
 
     def objective(q: jax.Array, pi: jax.Array, data_actions: jax.Array) -> jax.Array:
         return losses.td3bc_actor_loss(q[0], pi, data_actions, cfg.td3_alpha)
 
-    return td3_update(state, batch, cfg, objective, critic_bc=0.0)
+    return td3_update(state, batch, cfg, objective, critic_bc=0.0, actor_step=actor_step)
 
 
 def act(state: State, raw_obs: jax.Array, cfg: TD3Base) -> jax.Array:
