@@ -1,9 +1,11 @@
 """Training throughput of raorl against d3rlpy 2.8.1, measured as /work/shared/design/benchmarking.md asks.
 
-What is timed is the real hot path, :func:`raorl.train.train_chunk` (jit of a vmap over one seed of
-a ``lax.scan`` of ``algo.update`` with on-device ``sample_batch``), for every algorithm with the
-relaxed state adversary on and off, at each batch size, on a synthetic Hopper-shaped dataset
-(obs 11, act 3, random values; content does not change the work done). d3rlpy's ReBRAC, TD3+BC and
+What is timed is the real hot path, :func:`raorl.train.train_chunk` (jit of a ``lax.scan`` of
+``algo.update`` with on-device ``sample_batch``; one seed, so no seed vmap), called with the unroll
+period ``raorl train`` passes (:func:`raorl.train.update_period`: the TD3 family's actor step is
+skipped statically on its critic-only steps), for every algorithm with the relaxed state adversary
+on and off, at each batch size, on a synthetic Hopper-shaped dataset (obs 11, act 3, random
+values; content does not change the work done). d3rlpy's ReBRAC, TD3+BC and
 IQL run in the same process on the same data and batch size, each step being one
 ``ReplayBuffer.sample_transition_batch`` plus one ``update`` (what its ``fit`` loop does per step, so
 its Python batch construction is counted, as a user pays it).
@@ -12,9 +14,9 @@ Method: every contender is called once untimed (that call compiles; its extra ti
 run is reported as compile time), then ``repeats`` rounds each run every contender once, the order
 rotated per round (A B C, B C A, ...); figures are medians over rounds, ratios are medians of the
 per-round ratios (the two sides of a ratio ran seconds apart). FLOPs per update are XLA's own count
-(``cost_analysis`` of one lowered ``algo.update``), set against an fp32 1024x256x256 matmul
-measured in the same rounds. Each thread setting runs in its own subprocess, because XLA reads
-XLA_FLAGS once at import.
+(``cost_analysis`` of one lowered ``algo.update``, averaged over the unroll period), set against an
+fp32 1024x256x256 matmul measured in the same rounds. Each thread setting runs in its own
+subprocess, because XLA reads XLA_FLAGS once at import.
 
 Run ``python benchmarks/throughput.py --help``; docs/performance.md holds a full run.
 """
@@ -32,7 +34,6 @@ import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from functools import partial
 from pathlib import Path
 from typing import Any, Literal
 
@@ -70,7 +71,7 @@ class BenchConfig:
     repeats: int = 5
     """Timed rounds; each runs every contender once, in an order rotated per round. Figures are medians."""
     updates: int = 50
-    """raorl updates per timed run: the length of one train_chunk scan."""
+    """raorl updates per timed run, one train_chunk call; keep it a multiple of policy_freq (2) so the delayed actor is unrolled as in raorl train."""
     d3rlpy_updates: int = 20
     """d3rlpy steps per timed run (each one sample_transition_batch + update, timed as a whole run)."""
     d3rlpy: bool = True
@@ -79,16 +80,14 @@ class BenchConfig:
     """Thread settings, one subprocess each: all = every core for XLA and torch (their defaults); 1 = one thread for both."""
     transitions: int = 200_000
     """Transitions in the synthetic Hopper-shaped dataset."""
-    diagnose: bool = True
-    """Add diagnostic rows: ReBRAC at the largest batch timed without train_chunk's seed vmap (see docs/performance.md)."""
     quick: bool = False
-    """Smoke-sized run: 2 rounds of 5 updates at batch 256, all cores only (overrides the fields it names)."""
+    """Smoke-sized run: 2 rounds of 6 updates at batch 256, all cores only (overrides the fields it names)."""
     json: Path | None = None
     """Also write every measurement, per-round times included, to this JSON file."""
 
     def effective(self) -> BenchConfig:
         """The configuration actually run (``--quick`` shrinks it); validated."""
-        cfg = dataclasses.replace(self, repeats=2, updates=5, d3rlpy_updates=5, batch_sizes=(256,),
+        cfg = dataclasses.replace(self, repeats=2, updates=6, d3rlpy_updates=5, batch_sizes=(256,),
                                                 threads=("all",)) if self.quick else self
         for name in ("repeats", "updates", "d3rlpy_updates", "transitions"):
             if getattr(cfg, name) < 1:
@@ -117,8 +116,8 @@ class Contender:
     work: int
     flops: float | None = None
     """FLOPs of one unit of work (XLA's count for raorl, 2MKN for the matmul), None where unknown."""
-    diagnostic: bool = False
-    """A what-if row (not what users run); never used for a target."""
+    period: int = 1
+    """raorl's unroll period (train.update_period): updates per scan iteration, the actor in the first only."""
 
 
 @dataclass
@@ -144,7 +143,7 @@ class Measurement:
     def summary(self) -> dict[str, Any]:
         c = self.contender
         out = {k: getattr(c, k) for k in ("label", "library", "algo", "batch_size", "adversary", "network", "work", "flops",
-                                               "diagnostic")}
+                                               "period")}
         out.update(first_s=self.first_s, wall_s=self.wall_s, cpu_s=self.cpu_s, batch_s=self.batch_s,
                    rate=self.rate, compile_s=self.compile_s,
                    cores_busy=statistics.median(cpu / wall for cpu, wall in zip(self.cpu_s, self.wall_s)))
@@ -199,8 +198,9 @@ def synthetic_dataset(arrays: dict[str, np.ndarray]) -> TransitionDataset:
                              source="<synthetic>")
 
 
-def update_flops(algo_name: str, acfg: Any, states: Any, data: dict[str, jax.Array]) -> float:
-    """XLA's FLOP count of one ``algo.update`` (one seed, one batch; sampling excluded).
+def update_flops(algo_name: str, acfg: Any, states: Any, data: dict[str, jax.Array], period: int) -> float:
+    """XLA's FLOP count of one ``algo.update`` (one seed, one batch; sampling excluded), averaged
+    over train_chunk's unroll period: one actor+critic update and ``period - 1`` critic-only ones.
 
     Counted on the update alone because XLA's cost analysis counts a while loop's body once,
     whatever its trip count, so train_chunk's own count would not scale with its length. The
@@ -210,29 +210,15 @@ def update_flops(algo_name: str, acfg: Any, states: Any, data: dict[str, jax.Arr
     algo = algos.ALGOS[algo_name]
     state = train.slice_seed(states, 0)
     batch = train.sample_batch(jax.random.PRNGKey(0), data, acfg.batch_size)
-    cost = jax.jit(algo.update, static_argnums=2).lower(state, batch, acfg).cost_analysis()
-    cost = cost[0] if isinstance(cost, list) else cost
-    return float(cost["flops"])
 
+    def count(**kwargs: bool) -> float:
+        update = jax.jit(algo.update, static_argnames=("cfg", *kwargs))
+        cost = update.lower(state, batch, cfg=acfg, **kwargs).cost_analysis()
+        return float((cost[0] if isinstance(cost, list) else cost)["flops"])
 
-@partial(jax.jit, static_argnames=("algo_name", "acfg", "n_updates"), donate_argnums=(0, 1))
-def chunk_without_seed_vmap(state: Any, key: jax.Array, data: dict[str, jax.Array], algo_name: str, acfg: Any,
-                            n_updates: int) -> tuple[Any, jax.Array, dict[str, jax.Array]]:
-    """Diagnostic only: train_chunk's scan for a single seed with no vmap around it.
-
-    It measures what dropping the seed axis when ``seeds == 1`` would gain (docs/performance.md);
-    the contenders that stand for raorl call train_chunk itself.
-    """
-    algo = algos.ALGOS[algo_name]
-
-    def step(carry: tuple[Any, jax.Array], _: None) -> tuple[tuple[Any, jax.Array], dict[str, jax.Array]]:
-        state, key = carry
-        key, k_batch = jax.random.split(key)
-        state, metrics = algo.update(state, train.sample_batch(k_batch, data, acfg.batch_size), acfg)
-        return (state, key), metrics
-
-    (state, key), metrics = jax.lax.scan(step, (state, key), None, length=n_updates)
-    return state, key, jax.tree_util.tree_map(jnp.mean, metrics)
+    if period == 1:
+        return count()
+    return (count(actor_step=True) + (period - 1) * count(actor_step=False)) / period
 
 
 def _network(hidden: Sequence[int], critic_ln: bool, value: bool = False) -> str:
@@ -241,37 +227,27 @@ def _network(hidden: Sequence[int], critic_ln: bool, value: bool = False) -> str
 
 
 def raorl_contender(ds: TransitionDataset, algo_name: str, batch_size: int, adversary: bool, updates: int,
-                    count_flops: bool = True, seed_vmap: bool = True) -> Contender:
-    """``train_chunk`` of one seed, configured exactly as ``raorl train`` would for DATASET_ID.
-
-    ``seed_vmap=False`` times :func:`chunk_without_seed_vmap` instead (a diagnostic row).
-    """
+                    count_flops: bool = True) -> Contender:
+    """``train_chunk`` of one seed, configured and called exactly as ``raorl train`` would for DATASET_ID."""
     tcfg = train.TrainConfig(algo=algo_name, adversary=adversary, batch_size=batch_size)
     acfg = train.algo_config(tcfg, DATASET_ID)
     algo = algos.ALGOS[algo_name]
     arrays, mean, std = train.prepare_arrays(ds, acfg)
     data = {k: jnp.asarray(v) for k, v in arrays.items()}
-    states, keys = train.init_states(algo, acfg, 0, 1, ds, mean, std)
-    # init returns the online and target networks as the same buffers, which train_chunk's
-    # donation rejects ("donate the same buffer twice"): give every leaf its own buffer
-    carry = [jax.tree_util.tree_map(jnp.copy, states), keys]
-    flops = update_flops(algo_name, acfg, carry[0], data) if count_flops else None
-
-    chunk = train.train_chunk
-    if not seed_vmap:
-        carry = [train.slice_seed(carry[0], 0), carry[1][0]]
-        chunk = chunk_without_seed_vmap
+    carry = list(train.init_states(algo, acfg, 0, 1, ds, mean, std))
+    # the chunk starts at step 0 of a chunk of `updates`, as raorl train's first one does
+    period = train.update_period(acfg, 0, updates)
+    flops = update_flops(algo_name, acfg, carry[0], data, period) if count_flops else None
 
     def run() -> None:
-        # both chunk functions donate the states and keys: keep only the returned ones
-        states, keys, metrics = chunk(carry[0], carry[1], data, algo_name, acfg, updates)
+        # feed the returned states back, as raorl train does from chunk to chunk
+        states, keys, metrics = train.train_chunk(carry[0], carry[1], data, algo_name, acfg, updates, period)
         jax.block_until_ready((states, keys, metrics))
         carry[:] = [states, keys]
 
     network = _network(acfg.hidden_dims, getattr(acfg, "critic_layer_norm", False), value=algo_name == "iql")
-    label = f"raorl {algo_name}{' +adv' if adversary else ''} b{batch_size}{'' if seed_vmap else ' [no seed vmap]'}"
-    return Contender(label, "raorl", algo_name, batch_size, adversary, network, run, updates, flops,
-                     diagnostic=not seed_vmap)
+    label = f"raorl {algo_name}{' +adv' if adversary else ''} b{batch_size}"
+    return Contender(label, "raorl", algo_name, batch_size, adversary, network, run, updates, flops, period)
 
 
 def d3rlpy_contender(buffer: Any, algo_name: str, batch_size: int, hidden: Sequence[int] | None, critic_ln: bool,
@@ -393,9 +369,6 @@ def worker(cfg: BenchConfig, threads: Threads, log: Callable[[str], None]) -> di
             for adversary in (False, True):
                 log(f"[threads={threads}] building raorl {algo_name} adversary={adversary} b{batch_size}")
                 contenders.append(raorl_contender(ds, algo_name, batch_size, adversary, cfg.updates))
-                if cfg.diagnose and algo_name == "rebrac" and batch_size == max(cfg.batch_sizes):
-                    contenders.append(raorl_contender(ds, algo_name, batch_size, adversary, cfg.updates,
-                                                      seed_vmap=False))
             if buffer is not None:
                 acfg = train.algo_config(train.TrainConfig(algo=algo_name, batch_size=batch_size), DATASET_ID)
                 ln = getattr(acfg, "critic_layer_norm", False)
@@ -456,8 +429,8 @@ def report(setting: dict[str, Any], threads: Threads) -> tuple[str, list[dict[st
              f"XLA_FLAGS=`{info['xla_flags'] or '(unset)'}`"
              + (f", torch threads {info['torch_threads']} (interop {info['torch_interop_threads']})" if "torch" in info else "")
              + f"; load average {info['loadavg_start'][0]:.2f} at start, {info['loadavg_end'][0]:.2f} at end.", "",
-             "| contender | network | updates/s (median) | min-max | compile s | GFLOP/update | GFLOP/s | % of XLA matmul | cores busy | batch build |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| contender | network | unroll period | updates/s (median) | min-max | compile s | GFLOP/update | GFLOP/s | % of XLA matmul | cores busy | batch build |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in res:
         rates = [r["work"] / t for t in r["wall_s"]]
         gf = f"{r['flops'] / 1e9:.3f}" if r["flops"] is not None and r["library"] == "raorl" else "-"
@@ -467,7 +440,8 @@ def report(setting: dict[str, Any], threads: Threads) -> tuple[str, list[dict[st
         if r["library"] in ("xla", "torch"):
             share = "-"
         unit = " matmuls/s" if r["library"] in ("xla", "torch") else ""
-        lines.append(f"| {r['label']} | {r['network']} | {r['rate']:.1f}{unit} | {min(rates):.1f}-{max(rates):.1f} | "
+        period = r["period"] if r["library"] == "raorl" else "-"
+        lines.append(f"| {r['label']} | {r['network']} | {period} | {r['rate']:.1f}{unit} | {min(rates):.1f}-{max(rates):.1f} | "
                      f"{r['compile_s']:.1f} | {gf} | {gfs} | {pct} | {r['cores_busy']:.2f} | {share} |")
     torch_roof = by_label.get("torch matmul 1024x256x256", {}).get("gflops")
     if torch_roof is not None and torch_roof < 0.5 * roof:
@@ -479,25 +453,20 @@ def report(setting: dict[str, Any], threads: Threads) -> tuple[str, list[dict[st
     for r in res:
         if r["library"] != "raorl":
             continue
-        b, algo, diag = r["batch_size"], r["algo"], r["diagnostic"]
-        tag = " [no seed vmap]" if diag else ""
-        if diag:
-            med, lo, hi = paired_ratio(r, by_label[r["label"].replace(tag, "")])
-            lines.append(f"| {r['label'].replace(tag, '')}: updates/s without / with the seed vmap | {med:.2f} | {lo:.2f}-{hi:.2f} |")
+        b, algo = r["batch_size"], r["algo"]
         if r["adversary"]:
-            med, lo, hi = paired_ratio(by_label[f"raorl {algo} b{b}{tag}"], r)
-            lines.append(f"| {algo} b{b}{tag}: time with adversary / without | {med:.2f} | {lo:.2f}-{hi:.2f} |")
-            if not diag:
-                targets.append({"target": f"adversary adds <= 30% to {algo}'s update time, batch {b}, threads {threads}",
-                                "value": f"{100 * (med - 1):+.0f}%", "met": med <= 1.30})
+            med, lo, hi = paired_ratio(by_label[f"raorl {algo} b{b}"], r)
+            lines.append(f"| {algo} b{b}: time with adversary / without | {med:.2f} | {lo:.2f}-{hi:.2f} |")
+            targets.append({"target": f"adversary adds <= 30% to {algo}'s update time, batch {b}, threads {threads}",
+                            "value": f"{100 * (med - 1):+.0f}%", "met": med <= 1.30})
             continue
         for variant in ("", " defaults"):
             other = by_label.get(f"d3rlpy {algo}{variant} b{b}")
             if other is None:
                 continue
             med, lo, hi = paired_ratio(r, other)
-            lines.append(f"| raorl {algo}{tag} / d3rlpy {algo}{variant or ' (same networks)'}, b{b}: updates/s | {med:.2f} | {lo:.2f}-{hi:.2f} |")
-            if algo == "rebrac" and b == 1024 and not diag:
+            lines.append(f"| raorl {algo} / d3rlpy {algo}{variant or ' (same networks)'}, b{b}: updates/s | {med:.2f} | {lo:.2f}-{hi:.2f} |")
+            if algo == "rebrac" and b == 1024:
                 targets.append({"target": f"raorl ReBRAC >= 1.3x d3rlpy ReBRAC{variant or ' (same networks)'}, batch 1024, threads {threads}",
                                 "value": f"{med:.2f}x", "met": med >= 1.3})
     return "\n".join(lines), targets

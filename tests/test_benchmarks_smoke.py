@@ -42,10 +42,12 @@ def test_measure_runs_train_chunk_and_returns_a_positive_rate(throughput: Module
     assert len(result.wall_s) == 1 and result.wall_s[0] > 0
     assert summary["rate"] > 0 and summary["work"] == 2
     assert summary["library"] == "raorl" and summary["network"] == "actor 2x256, critic 2x256"
+    # timed as raorl train calls it: TD3+BC's delayed actor unrolled with period policy_freq = 2
+    assert summary["period"] == 2
 
 
 def test_quick_config_shrinks_the_run_and_bad_sizes_are_rejected(throughput: ModuleType) -> None:
     quick = throughput.BenchConfig(quick=True).effective()
-    assert (quick.repeats, quick.updates, quick.batch_sizes, quick.threads) == (2, 5, (256,), ("all",))
+    assert (quick.repeats, quick.updates, quick.batch_sizes, quick.threads) == (2, 6, (256,), ("all",))
     with pytest.raises(ValueError, match="--updates"):
         throughput.BenchConfig(updates=0).effective()

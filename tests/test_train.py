@@ -144,3 +144,9 @@ def test_unrolled_delayed_actor_equals_step_by_step(algo: str, hopper_hdf5: Path
     # the actor really moved (3 actor steps out of 6) and the critic-only steps left the target alone
     assert not np.array_equal(np.asarray(jax.tree_util.tree_leaves(states.actor)[0]),
                               np.asarray(jax.tree_util.tree_leaves(b[0].actor)[0]))
+
+
+def test_clip_to_data_trains(hopper_hdf5: Path, tmp_path: Path) -> None:
+    res = train(tiny_cfg(hopper_hdf5, tmp_path / "clip", steps=20, set=TINY + ("clip_to_data=true",)), progress=False)
+    assert res.step == 20 and np.all(np.isfinite(res.scores))
+    assert load_run(res.run_dir).acfg.adversary.clip_to_data

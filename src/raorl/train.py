@@ -188,7 +188,10 @@ def init_states(algo: ModuleType, acfg: Any, seed: int, n_seeds: int, ds: Transi
     keys = jax.vmap(jax.random.PRNGKey)(jnp.arange(seed, seed + n_seeds))
     init_keys, loop_keys = jax.vmap(jax.random.split, out_axes=1)(keys)
     # jitted: an op-by-op vmapped flax init costs tens of seconds on the CPU
-    init = jax.jit(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, mean, std, ds.stats.state_diff)))
+    # the raw observation range bounds adv(s') when the adversary's clip_to_data is on
+    bounds = (np.minimum(ds.observations.min(0), ds.next_observations.min(0)),
+              np.maximum(ds.observations.max(0), ds.next_observations.max(0)))
+    init = jax.jit(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, mean, std, ds.stats.state_diff, bounds)))
     return init(init_keys), loop_keys
 
 
@@ -407,7 +410,8 @@ def load_run(run_dir: str | Path) -> TrainedRun:
     n = train_cfg.seeds
     zeros = np.zeros(obs_dim, np.float32)
     keys = jax.vmap(jax.random.PRNGKey)(jnp.arange(n))
-    template = jax.eval_shape(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, zeros, zeros + 1, zeros)), keys)
+    template = jax.eval_shape(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, zeros, zeros + 1, zeros,
+                                                           (zeros, zeros))), keys)
     template = jax.tree_util.tree_map(lambda s: np.zeros(s.shape, s.dtype), template)
     states, _, step = load_state(ckpt, (template, keys, np.int64(0)))
     step = int(step)
