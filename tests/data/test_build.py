@@ -279,3 +279,23 @@ def test_datasets_doc(built: dict[str, Path], tmp_path: Path) -> None:
     assert "- hopper (random): seed 0, checkpoints up to step 0 (SAC training not finished" in text
     small = write_datasets_doc(tmp_path / "small.md", small=True, root=built["a"]).read_text()
     assert small.count("not built") == 15 and "raorl/hopper/medium-small-v0" in small
+
+
+def test_load_notes_a_dataset_older_than_the_shipped_checkpoints(built: dict[str, Path], monkeypatch: pytest.MonkeyPatch,
+                                                                  capsys: pytest.CaptureFixture) -> None:
+    import dataclasses
+
+    import raorl.data.build as build_mod
+    from raorl.data import load
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(built["a"]))
+    meta = json.loads((built["a"] / RANDOM_ID / "data" / "metadata.json").read_text())["raorl"]
+    real = build_mod.load_manifest("hopper", asset_dir=Path(meta["manifest"]).parent)
+    newer = dataclasses.replace(real, checkpoints=[*real.checkpoints,
+                                                   dataclasses.replace(real.checkpoints[-1], step=10**7)])
+    monkeypatch.setattr(build_mod, "load_manifest", lambda family, asset_dir=None: newer)
+    load(RANDOM_ID)
+    assert "rebuild with `raorl data build" in capsys.readouterr().err
+    monkeypatch.setattr(build_mod, "load_manifest", lambda family, asset_dir=None: real)
+    load(RANDOM_ID)
+    assert "rebuild" not in capsys.readouterr().err

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import importlib
+import json
 import sys
 from pathlib import Path
 
@@ -59,7 +60,25 @@ def _load_minari_id(dataset_id: str, download: bool, build: bool) -> TransitionD
         hint = "pass download=True (--download) to fetch a Minari id" if parse_local_id(dataset_id) is None \
             else "pass build=True to build it"
         raise _unknown(dataset_id, f"{hint}; Minari root: {minari_root()}")
+    if parse_local_id(dataset_id) is not None:
+        _warn_if_stale(dataset_id, found)
     return read_minari(found, name=dataset_id)
+
+
+def _warn_if_stale(dataset_id: str, path: Path) -> None:
+    """Say so when a locally built dataset predates behaviour checkpoints shipped since it was built."""
+    try:
+        meta = json.loads((Path(path) / "data" / "metadata.json").read_text()).get("raorl", {})
+        if isinstance(meta, str):  # Minari stores custom metadata values as JSON text
+            meta = json.loads(meta)
+        built_last = meta["checkpoints_available"][-1]
+        family = parse_local_id(dataset_id)[0]
+        shipped = importlib.import_module("raorl.data.build").load_manifest(family).checkpoints[-1].step
+    except (OSError, KeyError, IndexError, TypeError, ValueError):
+        return
+    if shipped > built_last:
+        print(f"note: {dataset_id} was built from behaviour checkpoints up to step {built_last}; the shipped ones "
+              f"now reach step {shipped}: rebuild with `raorl data build {dataset_id} --overwrite`", file=sys.stderr)
 
 
 def load(name_or_path: str | Path, download: bool = False, build: bool = True) -> TransitionDataset:
