@@ -81,34 +81,6 @@ class DataDocArgs:
     """Document the -small variants instead of the full datasets (quick)."""
 
 
-@dataclass(frozen=True)
-class RobustnessArgs:
-    """Evaluate trained runs under observation attacks or changed dynamics; write results and plots."""
-
-    runs: Pos[tuple[Path, ...]]
-    """One or more run directories written by `raorl train`."""
-    attack: Literal["none", "random", "min_q", "action_diff"] | None = None
-    """Observation attack (an L-inf ball of eps x the dataset's state std)."""
-    eps: tuple[float, ...] = (0.0, 0.025, 0.05, 0.075, 0.1)
-    """Attack radii (Table 2 right of the paper)."""
-    attack_steps: int = 10
-    """Signed-gradient steps of the first-order attacks."""
-    attack_order: Literal["first", "zero"] = "first"
-    """first: projected gradient steps; zero: best of 50 random samples (RORL)."""
-    dynamics: Literal["mass", "friction", "gravity", "mass_friction"] | None = None
-    """Scale body masses, friction coefficients or gravity."""
-    ratios: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
-    """Scale factors of the changed dynamics."""
-    episodes: int = 10
-    """Episodes per point."""
-    seed: int = 0
-    """Seed of the first evaluation episode."""
-    out: Path = Path("results/robustness")
-    """Directory for results (JSON, CSV) and plots; a rerun computes only missing points."""
-    workers: int = 1
-    """Parallel worker processes."""
-
-
 def _cmd_train(args: Any) -> None:
     from raorl.train import train
 
@@ -170,7 +142,7 @@ def _cmd_behaviour_train(args: Any) -> None:
           f"(normalised {best['normalized_mean']:.1f})")
 
 
-def _cmd_robustness(args: RobustnessArgs) -> None:
+def _cmd_robustness(args: Any) -> None:
     from raorl.robustness import run_robustness_cli
 
     for line in run_robustness_cli(args):
@@ -194,6 +166,7 @@ def _cmd_report(args: Any) -> None:
 def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
     from raorl.data.behaviour import SACConfig
     from raorl.report import ReportArgs
+    from raorl.robustness import RobustnessArgs
     from raorl.sweep import SweepArgs
     from raorl.train import TrainConfig
 

@@ -51,12 +51,13 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from functools import partial
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Literal
 
 import gymnasium as gym
 import jax
 import jax.numpy as jnp
 import numpy as np
+import tyro
 from matplotlib.figure import Figure
 from tqdm import tqdm
 
@@ -772,23 +773,35 @@ def plot_mass_friction_heatmap(results: Iterable[RobustnessRecord | str | Path],
 # --------------------------------------------------------------------------- command line
 
 
-class RobustnessOptions(Protocol):
-    """What ``raorl robustness`` parses (raorl.cli.RobustnessArgs)."""
+@dataclass(frozen=True)
+class RobustnessArgs:
+    """Evaluate trained runs under observation attacks or changed dynamics; write results and plots."""
 
-    runs: Sequence[Path]
-    attack: str | None
-    eps: Sequence[float]
-    attack_steps: int
-    attack_order: str
-    dynamics: str | None
-    ratios: Sequence[float]
-    episodes: int
-    seed: int
-    out: Path
-    workers: int
+    runs: tyro.conf.Positional[tuple[Path, ...]]
+    """One or more run directories written by `raorl train`."""
+    attack: Literal["none", "random", "min_q", "action_diff"] | None = None
+    """Observation attack (an L-inf ball of eps x the dataset's state std)."""
+    eps: tuple[float, ...] = (0.0, 0.025, 0.05, 0.075, 0.1)
+    """Attack radii (Table 2 right of the paper)."""
+    attack_steps: int = 10
+    """Signed-gradient steps of the first-order attacks."""
+    attack_order: Literal["first", "zero"] = "first"
+    """first: projected gradient steps; zero: best of 50 random samples (RORL)."""
+    dynamics: Literal["mass", "friction", "gravity", "mass_friction"] | None = None
+    """Scale body masses, friction coefficients or gravity."""
+    ratios: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
+    """Scale factors of the changed dynamics."""
+    episodes: int = 10
+    """Episodes per point."""
+    seed: int = 0
+    """Seed of the first evaluation episode."""
+    out: Path = Path("results/robustness")
+    """Directory for results (JSON, CSV) and plots; a rerun computes only missing points."""
+    workers: int = 1
+    """Parallel worker processes."""
 
 
-def run_robustness_cli(args: RobustnessOptions) -> Iterator[str]:
+def run_robustness_cli(args: RobustnessArgs) -> Iterator[str]:
     """``raorl robustness``: evaluate the runs, write results and a plot, yield the lines to print.
 
     The plot covers every point in the output directory, so sweeps of several invocations (e.g.
