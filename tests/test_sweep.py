@@ -21,6 +21,7 @@ from raorl.sweep import (
     run_sweep,
     run_sweep_cli,
     run_trial,
+    select_trials,
     sweep_status,
     trial_dir,
 )
@@ -109,15 +110,16 @@ def test_shipped_cpu_protocol() -> None:
     for t in trials:
         key = (t.train.algo, t.train.adversary)
         count[key] = count.get(key, 0) + 1
-    assert count == {("rebrac", True): 9, ("rebrac", False): 9, ("iql", True): 3, ("iql", False): 3,
-                     ("td3bc", False): 3}
-    # one budget for every method, seeds vmapped in one trial, per-dataset adversary defaults
-    assert {(t.train.steps, t.train.batch_size, t.train.seeds) for t in trials} == {(60_000, 256, 3)}
+    assert count == {("rebrac", True): 27, ("rebrac", False): 27, ("iql", True): 9, ("iql", False): 9,
+                     ("td3bc", False): 9}
+    # one budget for every method, one trial per seed (0, 1, 2), per-dataset adversary defaults
+    assert {(t.train.steps, t.train.batch_size, t.train.seeds) for t in trials} == {(60_000, 256, 1)}
+    assert sorted({t.train.seed for t in trials}) == [0, 1, 2]
     assert all(t.train.eps is None and t.train.alpha is None for t in trials)
     robust = [t for t in trials if t.robustness]
     assert sorted(t.name for t in robust) == sorted(
-        f"{task}-medium-expert-v0__rebrac__{v}__s0-2" for task in ("halfcheetah", "hopper", "walker2d")
-        for v in ("raorl", "base"))
+        f"{task}-medium-expert-v0__rebrac__{v}__s{seed}" for task in ("halfcheetah", "hopper", "walker2d")
+        for v in ("raorl", "base") for seed in range(3))
     assert {(r.attack, r.dynamics) for r in robust[0].robustness} == {("min_q", None), (None, "mass"),
                                                                       (None, "friction")}
     assert [t.name for t in expand_grid(load_sweep_spec("tiny"))] == [
@@ -201,6 +203,18 @@ def test_status_is_read_from_trial_directories(tmp_path: Path) -> None:
     (trial_dir(out, a.name) / "DONE").write_text("{not json")
     with pytest.raises(ValueError, match=r"a__iql__base__s0/DONE: not JSON"):
         sweep_status([a], out)
+
+
+def test_only_selects_trials_by_pattern_in_spec_order(tmp_path: Path) -> None:
+    trials = expand_grid(load_sweep_spec("cpu_protocol"))
+    names = [t.name for t in select_trials(trials, ["hopper-medium-expert-v0__rebrac__*__s0"])]
+    assert names == ["hopper-medium-expert-v0__rebrac__raorl__s0", "hopper-medium-expert-v0__rebrac__base__s0"]
+    assert len(select_trials(trials, [])) == len(trials) == 81
+    two = select_trials(trials, ["*walker2d-medium-v0*s1", "*halfcheetah-medium-v0__rebrac__base__s2"])
+    assert [t.name for t in two] == ["halfcheetah-medium-v0__rebrac__base__s2", "walker2d-medium-v0__rebrac__raorl__s1",
+                                     "walker2d-medium-v0__rebrac__base__s1"]
+    with pytest.raises(ValueError, match=r"--only antmaze\* matches no trial"):
+        select_trials(trials, ["antmaze*"])
 
 
 def test_done_marker_of_another_config_is_an_error(tmp_path: Path, hopper_hdf5: Path) -> None:

@@ -10,6 +10,7 @@ Writes are atomic (temporary file + rename) so a run killed mid-write keeps the 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import tempfile
 from collections.abc import Mapping
@@ -20,7 +21,7 @@ import flax.serialization
 import jax
 import numpy as np
 from flax.traverse_util import flatten_dict, unflatten_dict
-from safetensors.numpy import load_file, save_file
+from safetensors.numpy import load_file, save
 
 T = TypeVar("T")
 
@@ -42,15 +43,25 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
 def save_params(path: str | Path, params: Mapping[str, Any], metadata: Mapping[str, str] | None = None) -> str:
     """Write a nested parameter dict as float32 safetensors; returns the file's sha256."""
     flat = {
-        "/".join(k): np.ascontiguousarray(np.asarray(v, dtype=np.float32))
+        "/".join(k): np.array(v, dtype=np.float32, order="C")  # ascontiguousarray would make a scalar 1-d
         for k, v in flatten_dict(flax.serialization.to_state_dict(params)).items()
     }
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    save_file(flat, str(tmp), metadata=dict(metadata or {}))
-    os.replace(tmp, path)
-    return file_sha256(path)
+    data = _canonical_header(save(flat, metadata=dict(metadata or {})))
+    atomic_write_bytes(path, data)
+    return hashlib.sha256(data).hexdigest()
+
+
+def _canonical_header(data: bytes) -> bytes:
+    """The same file with its JSON header's keys sorted.
+
+    safetensors writes the header from a Rust hash map, so the order of the metadata keys (and
+    with it the file's sha256, which the behaviour manifest records) changes from save to save
+    of the same weights. Sorting keeps the header's length, hence every tensor offset."""
+    n = int.from_bytes(data[:8], "little")
+    header = json.dumps(json.loads(data[8:8 + n]), sort_keys=True, separators=(",", ":")).encode()
+    if len(header) > n:  # cannot happen for the same keys and values; keep the file as written
+        return data
+    return data[:8] + header.ljust(n) + data[8 + n:]
 
 
 def load_params(path: str | Path) -> dict[str, Any]:

@@ -29,6 +29,7 @@ the threading of this process).
 from __future__ import annotations
 
 import dataclasses
+import fnmatch
 import json
 import os
 import re
@@ -476,9 +477,24 @@ def _run_robustness(run_dir: Path, spec: RobustnessSpec) -> None:
 # --------------------------------------------------------------------------- running a sweep
 
 
+def select_trials(trials: list[Trial], only: Iterable[str]) -> list[Trial]:
+    """The trials whose name matches one of the shell patterns ``only`` (all of them if it is empty)."""
+    patterns = list(only)
+    if not patterns:
+        return trials
+    chosen = [t for t in trials if any(fnmatch.fnmatchcase(t.name, p) for p in patterns)]
+    if not chosen:
+        raise ValueError(f"--only {' '.join(patterns)} matches no trial of the sweep (names look like "
+                         f"{trials[0].name}; `raorl sweep SPEC --status` lists them)")
+    return chosen
+
+
 def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, max_concurrent: int | None = None,
-              backend: Literal["ray", "local"] = "ray", log: Log = print) -> SweepResult:
+              backend: Literal["ray", "local"] = "ray", log: Log = print, only: Iterable[str] = ()) -> SweepResult:
     """Run every trial of ``spec`` that is not complete in ``out_dir``; rerun the same call to resume.
+
+    ``only`` (shell patterns of trial names) restricts this call to the matching trials, in spec
+    order, e.g. to finish the pairs of one dataset first when a machine is lent for a few hours.
 
     ``backend="ray"`` runs trials on Ray Tune, one CPU each, on this machine or on the cluster at
     ``address`` (then ``out_dir`` and dataset files must be on storage every node sees);
@@ -494,8 +510,9 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     for line in [f"sweep {spec.name}: {len(trials)} trials in {out_dir}", *format_status(before)]:
         log(line)
     # longest first (the adversary roughly 1.5x the cost): the last trials to finish are the short ones
-    pending = [t for t, s in zip(trials, before, strict=True) if s.state != "done"]
-    todo = sorted(pending, key=lambda t: not t.train.adversary)
+    selected = {t.name for t in select_trials(trials, only)}
+    pending = [t for t, s in zip(trials, before, strict=True) if s.state != "done" and t.name in selected]
+    todo = pending if only else sorted(pending, key=lambda t: not t.train.adversary)
     result = SweepResult(out_dir, before, ran=[t.name for t in todo],
                          skipped=[s.name for s in before if s.state == "done"])
     if backend == "local":
@@ -602,6 +619,8 @@ class SweepArgs:
     """ray: Ray Tune, one CPU per trial; local: one trial after another in this process (no Ray)."""
     status: bool = False
     """Only print which trials are done, partial and pending."""
+    only: tuple[str, ...] = ()
+    """Run only the trials whose names match these shell patterns (e.g. 'hopper-medium-expert*rebrac*'), in spec order."""
 
 
 def run_sweep_cli(args: SweepArgs, log: Log = print) -> list[str]:
@@ -612,7 +631,7 @@ def run_sweep_cli(args: SweepArgs, log: Log = print) -> list[str]:
     if args.status:
         return [f"sweep {spec.name}: {len(trials)} trials in {out}", *format_status(sweep_status(trials, out))]
     result = run_sweep(spec, out, address=args.address, max_concurrent=args.max_concurrent, backend=args.backend,
-                       log=log)
+                       log=log, only=args.only)
     lines = format_status(result.status)
     lines += [f"FAILED {name}: {msg}" for name, msg in result.failed.items()]
     lines.append(f"results: {result.out_dir / 'trials'}; tables: raorl report {result.out_dir}")

@@ -192,12 +192,15 @@ def test_time_limit_truncates_and_the_budget_cuts(tmp_path: Path, monkeypatch: p
     assert all(e.truncations[-1] and not e.terminations.any() for e in eps)
 
 
-def test_mixtures_are_made_of_their_parts(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_mixtures_are_made_of_their_parts(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                          capsys: pytest.CaptureFixture) -> None:
     # expert = 40k (1200); medium = 20k (400 = 1200 / 3); all three actors share the step-0 weights
     assets = write_assets(tmp_path / "assets", {0: 10.0, 20_000: 400.0, 40_000: 1200.0})
     ids = {level: f"raorl/hopper/{level}-small-v0" for level in ("medium", "expert", "medium-expert", "medium-replay")}
     for dataset_id in ids.values():
         build_dataset(dataset_id, root=tmp_path, progress=False, steps=300, asset_dir=assets)
+    printed = capsys.readouterr().out
+    assert all(f"{level} episodes taken from the built {ids[level]}" in printed for level in ("medium", "expert"))
     got = {level: episodes(tmp_path, i, monkeypatch) for level, i in ids.items()}
     assert len(got["medium-expert"]) == len(got["medium"]) + len(got["expert"])
     for mixed, part in zip(got["medium-expert"], got["medium"] + got["expert"]):
@@ -209,6 +212,23 @@ def test_mixtures_are_made_of_their_parts(tmp_path: Path, monkeypatch: pytest.Mo
     assert sum(len(e.rewards) for e in got["medium-replay"]) == 600
     # a different stream per checkpoint, although the weights are equal
     assert not np.array_equal(got["medium"][0].actions[:5], got["expert"][0].actions[:5])
+    # medium-expert above was read back from the built medium and expert; rolled out afresh (no
+    # parts in this root) it is the same file content, seeds and flags included
+    fresh = tmp_path / "fresh"
+    build_dataset(ids["medium-expert"], root=fresh, progress=False, steps=300, asset_dir=assets)
+    assert _hdf5_content(fresh / ids["medium-expert"]) == _hdf5_content(tmp_path / ids["medium-expert"])
+    # a part built with another seed is not reused
+    other = tmp_path / "other"
+    build_dataset(ids["medium"], root=other, seed=1, progress=False, steps=300, asset_dir=assets)
+    build_dataset(ids["medium-expert"], root=other, progress=False, steps=300, asset_dir=assets)
+    printed = capsys.readouterr().out
+    assert "medium episodes taken" not in printed and "expert episodes taken" not in printed
+    assert _hdf5_content(other / ids["medium-expert"]) == _hdf5_content(fresh / ids["medium-expert"])
+
+
+def _hdf5_content(dataset_dir: Path) -> list[tuple[str, int, bytes]]:
+    with h5py.File(dataset_dir / "data" / "main_data.hdf5") as f:
+        return [(f"{g}/{k}", int(f[g].attrs["seed"]), f[g][k][()].tobytes()) for g in sorted(f) for k in sorted(f[g])]
 
 
 def test_bad_inputs_raise_clear_errors(built: dict[str, Path], tmp_path: Path) -> None:

@@ -52,7 +52,7 @@ from tqdm import tqdm
 from raorl.checkpoint import file_sha256, load_params
 from raorl.data.behaviour import default_asset_dir, sac_act
 from raorl.data.d4rl import find_d4rl_file, local_d4rl_names
-from raorl.data.minari_io import minari_root
+from raorl.data.minari_io import minari_root, read_episodes
 from raorl.data.registry import LEVELS, LOCAL_TASKS, REF_SCORES, SMALL_SUFFIX, local_dataset_ids, parse_local_id
 from raorl.evaluation import normalized_score
 
@@ -371,6 +371,29 @@ def rollout(
     return episodes
 
 
+def _segment_source(family: str, small: bool, seg: Segment) -> str:
+    return f"raorl/{family}/{seg.label}{SMALL_SUFFIX if small else ''}-v0"
+
+
+def _built_segment(root: Path, family: str, small: bool, seg: Segment, seed: int) -> list[Episode] | None:
+    """The episodes of ``seg`` from the one-segment dataset of the same label (medium-expert = medium +
+    expert), if it is built with the same actor, budget and seed; rollouts are deterministic in
+    those, so reading them back gives the very episodes a new rollout would (a test checks it)."""
+    data = root / _segment_source(family, small, seg) / "data"
+    try:
+        metadata = json.loads((data / "metadata.json").read_text())
+        built = metadata["raorl"]
+        (only,) = built["segments"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    wanted = {"label": seg.label, "sha256": seg.checkpoint.sha256, "steps": seg.steps}
+    if built.get("seed") != seed or any(only.get(k) != v for k, v in wanted.items()):
+        return None
+    _, stored = read_episodes(data / "main_data.hdf5", metadata, data / "metadata.json")
+    return [Episode(k, ep["seed"], ep["observations"], ep["actions"], ep["rewards"], bool(ep["terminations"][-1]),
+                    bool(ep["truncations"][-1])) for k, ep in enumerate(stored)]
+
+
 # --- writing ----------------------------------------------------------------------------------
 
 
@@ -491,8 +514,14 @@ def build_dataset(
         params[c.step] = load_params(path)
 
     episodes: list[Episode] = []
-    with tqdm(total=sum(s.steps for s in segments), desc=dataset_id, unit="step", disable=not progress) as bar:
+    reused = {seg.label: _built_segment(root, family, small, seg, seed) for seg in segments} if len(segments) > 1 else {}
+    todo = [seg for seg in segments if reused.get(seg.label) is None]
+    with tqdm(total=sum(s.steps for s in todo), desc=dataset_id, unit="step", disable=not progress) as bar:
         for seg in segments:
+            if (done := reused.get(seg.label)) is not None:
+                episodes += done
+                bar.write(f"{dataset_id}: {seg.label} episodes taken from the built {_segment_source(family, small, seg)}")
+                continue
             episodes += rollout(manifest.env_id, params[seg.checkpoint.step], manifest.act_dim,
                                 manifest.hidden_dims, seg.steps, seed, seg.label, bar)
 

@@ -156,6 +156,20 @@ def _read_episode(file: Any, group: str, main: Path, first: dict[str, np.ndarray
     return ep
 
 
+def read_episodes(main: Path, metadata: dict[str, Any], meta_path: Path) -> tuple[list[str], list[dict[str, Any]]]:
+    """Group names and checked arrays of every episode of a Minari ``main_data.hdf5``, in id order;
+    each episode also carries its reset ``seed`` (None where the file does not record one)."""
+    with open_hdf5(main) as f:
+        names = _episode_names(f, main, metadata, meta_path)
+        episodes: list[dict[str, Any]] = []
+        for group in names:
+            ep: dict[str, Any] = _read_episode(f, group, main, episodes[0] if episodes else None)
+            seed = f[group].attrs.get("seed")
+            ep["seed"] = None if seed is None or (isinstance(seed, str) and seed == "None") else int(seed)
+            episodes.append(ep)
+    return names, episodes
+
+
 def _check_finite(parts: list[np.ndarray], names: list[str], key: str, main: Path) -> np.ndarray:
     """Concatenate per-episode arrays; report the episode and step of the first NaN/inf if there is one."""
     whole = np.concatenate(parts)
@@ -179,11 +193,7 @@ def read_minari(path: str | Path, name: str | None = None) -> TransitionDataset:
     if not main.is_file():
         raise DatasetError(f"{main}: file not found (the Minari dataset in {path} is incomplete)")
     key = source_key(main)
-    with open_hdf5(main) as f:
-        names = _episode_names(f, main, metadata, meta_path)
-        episodes: list[dict[str, np.ndarray]] = []
-        for group in names:
-            episodes.append(_read_episode(f, group, main, episodes[0] if episodes else None))
+    names, episodes = read_episodes(main, metadata, meta_path)
     columns = {k: _check_finite([ep[k] for ep in episodes], names, k, main) for k in EPISODE_KEYS}
     lengths = np.array([ep["actions"].shape[0] for ep in episodes], dtype=np.int64)
     ends = np.cumsum(lengths)

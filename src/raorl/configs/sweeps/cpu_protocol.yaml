@@ -3,7 +3,7 @@
 # Datasets are the locally built raorl/<task>/<level>-v0 (`raorl data build ...`), not D4RL's, so the
 # paper's numbers in the report are a reference, not a target.
 #
-# Budget: 60k updates at batch 256 for every method, 3 seeds vmapped in one trial each.
+# Budget: 60k updates at batch 256 for every method, 3 seeds, one trial per seed.
 # (The paper: 1M updates, ReBRAC's batch 1024, 4 seeds; the issue suggested 100k at batch 256,
 # which does not fit, see below.)
 #
@@ -30,7 +30,11 @@ steps: 60000
 batch_size: 256
 seeds: 3
 seed: 0
-seeds_per_trial: null   # all 3 seeds vmapped in one trial: one compile, one core, ~3x one seed's cost
+# One trial per seed. Vmapping the 3 seeds in one trial costs about as much as running them one
+# after another on a core (and one seed skips the vmap, which XLA runs faster), while a one-seed
+# trial is ~1/3 as long: on machines lent for 3-hour sessions whose unfinished trial is lost at
+# the end, short trials lose less. `raorl report` pools the seeds of a configuration into one cell.
+seeds_per_trial: 1
 eval_every: 5000
 eval_episodes: 10
 grids:
