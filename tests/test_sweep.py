@@ -205,14 +205,17 @@ def test_status_is_read_from_trial_directories(tmp_path: Path) -> None:
         sweep_status([a], out)
 
 
-def test_only_selects_trials_by_pattern_in_spec_order(tmp_path: Path) -> None:
+def test_only_selects_trials_by_pattern_in_pattern_order(tmp_path: Path) -> None:
     trials = expand_grid(load_sweep_spec("cpu_protocol"))
     names = [t.name for t in select_trials(trials, ["hopper-medium-expert-v0__rebrac__*__s0"])]
     assert names == ["hopper-medium-expert-v0__rebrac__raorl__s0", "hopper-medium-expert-v0__rebrac__base__s0"]
     assert len(select_trials(trials, [])) == len(trials) == 81
-    two = select_trials(trials, ["*walker2d-medium-v0*s1", "*halfcheetah-medium-v0__rebrac__base__s2"])
-    assert [t.name for t in two] == ["halfcheetah-medium-v0__rebrac__base__s2", "walker2d-medium-v0__rebrac__raorl__s1",
-                                     "walker2d-medium-v0__rebrac__base__s1"]
+    # the patterns set the order; within one pattern, spec order
+    two = select_trials(trials, ["*walker2d-medium-v0*s1", "*halfcheetah-medium-v0__rebrac__base__s2", "*walker2d*"])
+    assert [t.name for t in two][:3] == ["walker2d-medium-v0__rebrac__raorl__s1", "walker2d-medium-v0__rebrac__base__s1",
+                                         "halfcheetah-medium-v0__rebrac__base__s2"]
+    # *walker2d*: 3 datasets x ReBRAC on/off + IQL on/off + TD3+BC on medium-expert, 3 seeds each; 1 more
+    assert len(two) == (3 * 2 + 2 + 1) * 3 + 1
     with pytest.raises(ValueError, match=r"--only antmaze\* matches no trial"):
         select_trials(trials, ["antmaze*"])
 

@@ -478,11 +478,13 @@ def _run_robustness(run_dir: Path, spec: RobustnessSpec) -> None:
 
 
 def select_trials(trials: list[Trial], only: Iterable[str]) -> list[Trial]:
-    """The trials whose name matches one of the shell patterns ``only`` (all of them if it is empty)."""
+    """The trials whose name matches one of the shell patterns ``only`` (all of them if it is empty),
+    ordered by the first pattern each matches, then in spec order: the patterns set the priority."""
     patterns = list(only)
     if not patterns:
         return trials
-    chosen = [t for t in trials if any(fnmatch.fnmatchcase(t.name, p) for p in patterns)]
+    rank = {t.name: next((i for i, p in enumerate(patterns) if fnmatch.fnmatchcase(t.name, p)), None) for t in trials}
+    chosen = sorted((t for t in trials if rank[t.name] is not None), key=lambda t: rank[t.name])
     if not chosen:
         raise ValueError(f"--only {' '.join(patterns)} matches no trial of the sweep (names look like "
                          f"{trials[0].name}; `raorl sweep SPEC --status` lists them)")
@@ -493,8 +495,9 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
               backend: Literal["ray", "local"] = "ray", log: Log = print, only: Iterable[str] = ()) -> SweepResult:
     """Run every trial of ``spec`` that is not complete in ``out_dir``; rerun the same call to resume.
 
-    ``only`` (shell patterns of trial names) restricts this call to the matching trials, in spec
-    order, e.g. to finish the pairs of one dataset first when a machine is lent for a few hours.
+    ``only`` (shell patterns of trial names) restricts this call to the matching trials, run in the
+    order of the patterns, e.g. to finish the pairs of one dataset first when a machine is lent for
+    a few hours.
 
     ``backend="ray"`` runs trials on Ray Tune, one CPU each, on this machine or on the cluster at
     ``address`` (then ``out_dir`` and dataset files must be on storage every node sees);
@@ -620,7 +623,7 @@ class SweepArgs:
     status: bool = False
     """Only print which trials are done, partial and pending."""
     only: tuple[str, ...] = ()
-    """Run only the trials whose names match these shell patterns (e.g. 'hopper-medium-expert*rebrac*'), in spec order."""
+    """Run only the trials whose names match these shell patterns (e.g. 'hopper-medium-expert*__s0'), in the patterns' order."""
 
 
 def run_sweep_cli(args: SweepArgs, log: Log = print) -> list[str]:
