@@ -142,6 +142,23 @@ def _cmd_behaviour_train(args: Any) -> None:
           f"(normalised {best['normalized_mean']:.1f})")
 
 
+@dataclass(frozen=True)
+class BehaviourFinishArgs:
+    """Declare a task's shipped behaviour checkpoints final before the planned number of steps."""
+
+    task: Pos[str]
+    """Task family (hopper, halfcheetah, walker2d)."""
+    reason: str
+    """Why training ends here; recorded in the manifest and shown by every later `behaviour train`."""
+
+
+def _cmd_behaviour_finish(args: BehaviourFinishArgs) -> None:
+    from raorl.data.behaviour import finish_behaviour
+
+    manifest = finish_behaviour(args.task, args.reason)
+    print(f"{args.task}: behaviour training declared finished at step {manifest['finished']['step']}")
+
+
 def _cmd_robustness(args: Any) -> None:
     from raorl.robustness import run_robustness_cli
 
@@ -182,6 +199,7 @@ def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
         "data build": (DataBuildArgs, _cmd_data_build),
         "data doc": (DataDocArgs, _cmd_data_doc),
         "behaviour train": (SACConfig, _cmd_behaviour_train),
+        "behaviour finish": (BehaviourFinishArgs, _cmd_behaviour_finish),
     }
 
 
@@ -201,6 +219,7 @@ commands:
   data build        build a raorl/<task>/<level>-v0 dataset locally
   data doc          regenerate docs/datasets.md
   behaviour train   train a SAC behaviour policy (dataset builder input)
+  behaviour finish  declare a task's behaviour checkpoints final before the planned steps
 """
 
 _BOX = re.compile(r"^[\s│╭╰─┬┴╮╯|]+|[\s│╭╰─┬┴╮╯|]+$")

@@ -254,6 +254,31 @@ def _write_manifest(asset_dir: Path, manifest: dict[str, Any]) -> None:
     tmp.replace(asset_dir / "manifest.json")
 
 
+FINISHED_KEY = "finished"
+"""Manifest field saying training was ended before ``config.total_steps`` on purpose (see finish_behaviour)."""
+
+
+def finish_behaviour(task: str, reason: str, asset_dir: Path | None = None) -> dict[str, Any]:
+    """Declare the shipped checkpoints of ``task`` final before ``config.total_steps`` ("up to 1M steps").
+
+    Records ``{"step": last checkpoint, "reason": ...}`` in the manifest: datasets built from it
+    are then marked complete, and ``train_behaviour`` refuses to continue (which would change the
+    medium and expert policies and so every dataset) until the field is removed.
+    """
+    if not reason.strip():
+        raise ValueError("give the reason training ends early (--reason)")
+    path = Path(asset_dir if asset_dir is not None else default_asset_dir(task_info(task).family)) / "manifest.json"
+    if not path.exists():
+        raise FileNotFoundError(f"{path} is missing: nothing to finish (train with `raorl behaviour train {task}`)")
+    manifest = json.loads(path.read_text())
+    if not manifest.get("checkpoints"):
+        raise ValueError(f"{path}: field checkpoints is empty; nothing to finish")
+    manifest[FINISHED_KEY] = {"step": max(c["step"] for c in manifest["checkpoints"]), "reason": reason.strip(),
+                              "time": time.time()}
+    _write_manifest(path.parent, manifest)
+    return manifest
+
+
 def train_behaviour(
     cfg: SACConfig,
     asset_dir: Path | None = None,
@@ -264,6 +289,11 @@ def train_behaviour(
     info = task_info(cfg.task)
     asset_dir = Path(asset_dir) if asset_dir else default_asset_dir(info.family)
     state_dir = Path(state_dir) if state_dir else default_state_dir(info.family, cfg.seed)
+    if (asset_dir / "manifest.json").exists():
+        finished = json.loads((asset_dir / "manifest.json").read_text()).get(FINISHED_KEY)
+        if finished:
+            raise ValueError(f"{asset_dir / 'manifest.json'}: field {FINISHED_KEY} says training ended at step "
+                             f"{finished['step']} ({finished['reason']}); remove that field to train on")
     asset_dir.mkdir(parents=True, exist_ok=True)
     state_dir.mkdir(parents=True, exist_ok=True)
 
@@ -298,6 +328,7 @@ def train_behaviour(
         manifest = json.loads((asset_dir / "manifest.json").read_text())
         # checkpoints written after the saved state are redone, so the manifest matches the state
         manifest["checkpoints"] = [c for c in manifest["checkpoints"] if c["step"] <= step]
+        manifest["config"] = dataclasses.asdict(cfg)  # e.g. a longer total_steps than the first start's
         log(f"resumed {info.env_id} at step {step} from {state_dir}")
 
     def checkpoint(step: int) -> None:

@@ -120,6 +120,13 @@ class BehaviourManifest:
     """Planned length of training (``config.total_steps``); more than the last checkpoint while training runs."""
     checkpoints: tuple[Checkpoint, ...]
     """Saved actors, sorted by step."""
+    finished: bool = False
+    """Training was declared final before total_steps (``raorl behaviour finish``)."""
+
+    @property
+    def complete(self) -> bool:
+        """No more checkpoints will come: training reached total_steps or was declared finished."""
+        return self.finished or self.checkpoints[-1].step >= self.total_steps
 
 
 def _field(data: dict[str, Any], key: str, kind: type | tuple[type, ...], path: Path, where: str) -> Any:
@@ -174,6 +181,7 @@ def load_manifest(family: str, asset_dir: Path | None = None) -> BehaviourManife
         interval=interval,
         total_steps=_field(config, "total_steps", int, path, "config."),
         checkpoints=tuple(sorted(checkpoints, key=lambda c: c.step)),
+        finished=bool(data.get("finished")),
     )
 
 
@@ -539,7 +547,7 @@ def build_dataset(
             for s in segments
         ],
         "checkpoints_available": [c.step for c in manifest.checkpoints],
-        "training_complete": last >= manifest.total_steps,
+        "training_complete": manifest.complete,
         "summary": episode_summary(episodes, *ref),
     }
     policies = ", ".join(f"step {s.checkpoint.step} ({s.steps} steps)" for s in segments)
@@ -637,6 +645,17 @@ def _fmt(value: float | int | None, spec: str = ",.1f") -> str:
     return "n/a" if value is None else format(value, spec)
 
 
+def _final_at(family: str, last_step: int) -> bool:
+    """Whether the shipped behaviour training of ``family`` is complete and ends at ``last_step``: a
+    dataset built from exactly those checkpoints is final even if training was declared finished
+    (``raorl behaviour finish``) only after the build."""
+    try:
+        manifest = load_manifest(family)
+    except (OSError, ValueError):
+        return False
+    return manifest.complete and manifest.checkpoints[-1].step == last_step
+
+
 def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None) -> Path:
     """Write the dataset table (ours beside D4RL's published figures) to ``path``; returns ``path``.
 
@@ -687,7 +706,8 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
                 f" | {_fmt(s['return_min'])} | {_fmt(s['return_max'])} | {_fmt(s['normalized_mean'])}"
                 f" | {d4rl} | {ckpts} |"
             )
-            key = (family, info["seed"], info["checkpoints_available"][-1], info["training_complete"])
+            last = info["checkpoints_available"][-1]
+            key = (family, info["seed"], last, info["training_complete"] or _final_at(family, last))
             built.setdefault(key, []).append(level)
     lines += [
         "",
