@@ -220,6 +220,26 @@ def test_only_selects_trials_by_pattern_in_pattern_order(tmp_path: Path) -> None
         select_trials(trials, ["antmaze*"])
 
 
+def test_only_runs_in_pattern_order_and_skips_done(tmp_path: Path, hopper_hdf5: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    spec = write_spec(tmp_path, f"""
+        name: order
+        steps: 100
+        seeds: 3
+        seeds_per_trial: 1
+        grids: [{{datasets: ["{hopper_hdf5}"], algorithms: [rebrac], adversary: [true, false]}}]
+    """)
+    spec = load_sweep_spec(spec)
+    out = tmp_path / "out"
+    done = trial_dir(out, "hopper-random-tiny__rebrac__base__s1")
+    done.mkdir(parents=True)
+    (done / "DONE").write_text(json.dumps({"step": 100, "scores": [1.0], "train": {}, "robustness": []}))
+    order: list[str] = []
+    monkeypatch.setattr("raorl.sweep.run_trial", lambda trial, out_dir, log: order.append(trial.name))
+    result = run_sweep(spec, out, backend="local", log=lambda _: None, only=["*__s1", "*base__s0"])
+    assert order == result.ran == ["hopper-random-tiny__rebrac__raorl__s1", "hopper-random-tiny__rebrac__base__s0"]
+
+
 def test_done_marker_of_another_config_is_an_error(tmp_path: Path, hopper_hdf5: Path) -> None:
     trial = expand_grid(load_sweep_spec(tiny_spec(tmp_path, hopper_hdf5)))[0]
     run_dir = trial_dir(tmp_path / "out", trial.name)

@@ -513,8 +513,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     for line in [f"sweep {spec.name}: {len(trials)} trials in {out_dir}", *format_status(before)]:
         log(line)
     # longest first (the adversary roughly 1.5x the cost): the last trials to finish are the short ones
-    selected = {t.name for t in select_trials(trials, only)}
-    pending = [t for t, s in zip(trials, before, strict=True) if s.state != "done" and t.name in selected]
+    done = {s.name for s in before if s.state == "done"}
+    pending = [t for t in select_trials(trials, only) if t.name not in done]
     todo = pending if only else sorted(pending, key=lambda t: not t.train.adversary)
     result = SweepResult(out_dir, before, ran=[t.name for t in todo],
                          skipped=[s.name for s in before if s.state == "done"])
