@@ -683,7 +683,10 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
         "What differs from D4RL: the tasks are Gymnasium's MuJoCo v5 environments (D4RL used gym's v2"
         " tasks on mujoco-py), and the behaviour policies are our own SAC runs (raorl.data.behaviour),"
         " not D4RL's rlkit snapshots, so returns and episode counts match only in kind. Normalised"
-        " scores use D4RL's reference returns.",
+        " scores use D4RL's reference returns. Medium-replay's size follows from how early SAC reached the"
+        " medium return (the medium checkpoint's step plus one checkpoint interval), so it differs from"
+        " D4RL's (about 402k transitions for hopper, 202k for halfcheetah, 302k for walker2d, whose"
+        " rlkit runs reached a third of the expert's return later than ours).",
         "",
         "| dataset | transitions | episodes | return mean | return min | return max | normalised mean"
         " | D4RL v2 transitions | D4RL v2 episodes | D4RL v2 normalised mean | checkpoints (step: steps) |",
