@@ -182,3 +182,18 @@ def test_paper_lookup_and_formatting() -> None:
     assert fmt(102.25, None) == "102.2" and fmt(66.1, 1.25) == "66.1 ± 1.2"
     # the paper's nine MuJoCo rows, four methods each
     assert len(PAPER_TABLE1) == 9 and all(set(v) == {"RAORL", "ReBRAC", "TD3+BC", "IQL"} for v in PAPER_TABLE1.values())
+
+
+def test_attack_that_raises_both_scores_is_not_a_verdict(tmp_path: Path) -> None:
+    # weak policies can do better under perturbation; neither method "degrades", so no claim is decided
+    root = tmp_path / "sweep"
+    raorl_me = write_run(root, "me__rebrac__raorl", ME, "rebrac", True, [30.0, 30.0])
+    rebrac_me = write_run(root, "me__rebrac__base", ME, "rebrac", False, [30.0, 30.0])
+    write_attack(raorl_me, {0.0: [30.0] * 2, 0.05: [60.0] * 2, 0.1: [40.0] * 2})
+    write_attack(rebrac_me, {0.0: [30.0] * 2, 0.05: [80.0] * 2, 0.1: [50.0] * 2})
+    make_report(root)
+    text = (root / "report" / "report.md").read_text()
+    claims = text[text.index("## Claims"):text.index("## Table 1")]
+    assert "under the min_q (first order) attack: **not testable**: the attack raised both methods' scores " \
+           "(mean drop from the smallest radius to the mean over the larger ones -20.0 (RAORL) vs -35.0 (ReBRAC) " \
+           "over 1 dataset)." in claims

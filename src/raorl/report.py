@@ -541,9 +541,14 @@ def claims(scores: dict[tuple[str, Method], Score], pairs: Sequence[tuple[Run, A
             lines.append(f"- {what}: not tested (no dataset has both curves).")
             continue
         da, db = (float(np.mean([d[i] for d in drops])) for i in (0, 1))
+        numbers = (f"mean drop from the smallest radius to the mean over the larger ones {da:.1f} (RAORL) vs "
+                   f"{db:.1f} (ReBRAC) over {_count(len(drops), 'dataset')}")
+        if da < 0 and db < 0:
+            # the attack raised both scores: neither degraded, so "less" has no meaning here
+            lines.append(f"- {what}: **not testable**: the attack raised both methods' scores ({numbers}).")
+            continue
         verdict = "held" if da <= db else "did not hold"
-        lines.append(f"- {what}: **{verdict}**: mean drop from the smallest radius to the mean over the larger ones "
-                     f"{da:.1f} (RAORL) vs {db:.1f} (ReBRAC) over {_count(len(drops), 'dataset')}.")
+        lines.append(f"- {what}: **{verdict}**: {numbers}.")
     return [*lines, ""]
 
 
