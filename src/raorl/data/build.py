@@ -645,15 +645,15 @@ def _fmt(value: float | int | None, spec: str = ",.1f") -> str:
     return "n/a" if value is None else format(value, spec)
 
 
-def _final_at(family: str, last_step: int) -> bool:
-    """Whether the shipped behaviour training of ``family`` is complete and ends at ``last_step``: a
-    dataset built from exactly those checkpoints is final even if training was declared finished
-    (``raorl behaviour finish``) only after the build."""
+def _final_step(family: str) -> int | None:
+    """The last checkpoint step of the shipped behaviour training of ``family`` if it is complete, else
+    None: a dataset built from exactly those checkpoints is final even if training was declared
+    finished (``raorl behaviour finish``) only after the build."""
     try:
         manifest = load_manifest(family)
     except (OSError, ValueError):
-        return False
-    return manifest.complete and manifest.checkpoints[-1].step == last_step
+        return None
+    return manifest.checkpoints[-1].step if manifest.complete else None
 
 
 def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None) -> Path:
@@ -694,6 +694,7 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
     ]
     built: dict[tuple[str, int, int, bool], list[str]] = {}  # (family, seed, last checkpoint, complete) -> levels
     for family in LOCAL_TASKS:
+        final_step = _final_step(family)
         for level in LEVELS:
             dataset_id = f"raorl/{family}/{level}{suffix}-v0"
             d4rl = (f"{_fmt(D4RL_TRANSITIONS.get(level), ',d')} | {_fmt(D4RL_EPISODES[(family, level)], ',d')}"
@@ -710,7 +711,7 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
                 f" | {d4rl} | {ckpts} |"
             )
             last = info["checkpoints_available"][-1]
-            key = (family, info["seed"], last, info["training_complete"] or _final_at(family, last))
+            key = (family, info["seed"], last, info["training_complete"] or last == final_step)
             built.setdefault(key, []).append(level)
     lines += [
         "",
