@@ -50,7 +50,7 @@ from minari.namespace import create_namespace, list_local_namespaces
 from tqdm import tqdm
 
 from raorl.checkpoint import file_sha256, load_params
-from raorl.data.behaviour import default_asset_dir, sac_act
+from raorl.data.behaviour import FINISHED_KEY, default_asset_dir, sac_act
 from raorl.data.d4rl import find_d4rl_file, local_d4rl_names
 from raorl.data.minari_io import minari_root, read_episodes
 from raorl.data.registry import LEVELS, LOCAL_TASKS, REF_SCORES, SMALL_SUFFIX, local_dataset_ids, parse_local_id
@@ -181,7 +181,7 @@ def load_manifest(family: str, asset_dir: Path | None = None) -> BehaviourManife
         interval=interval,
         total_steps=_field(config, "total_steps", int, path, "config."),
         checkpoints=tuple(sorted(checkpoints, key=lambda c: c.step)),
-        finished=bool(data.get("finished")),
+        finished=bool(data.get(FINISHED_KEY)),
     )
 
 
