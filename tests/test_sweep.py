@@ -5,6 +5,9 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import signal
+import subprocess
+import sys
 import textwrap
 from pathlib import Path
 
@@ -13,8 +16,10 @@ import tqdm.auto
 
 from raorl.report import make_report
 from raorl.sweep import (
+    lock_holder,
     SINGLE_THREAD_XLA_FLAGS,
     SweepArgs,
+    TrialBusy,
     expand_grid,
     format_status,
     load_sweep_spec,
@@ -24,6 +29,7 @@ from raorl.sweep import (
     select_trials,
     sweep_status,
     trial_dir,
+    trial_lock,
 )
 
 TINY_NET = '["hidden_dims=[32,32]"]'
@@ -218,6 +224,67 @@ def test_only_selects_trials_by_pattern_in_pattern_order(tmp_path: Path) -> None
     assert len(two) == (3 * 2 + 2 + 1) * 3 + 1
     with pytest.raises(ValueError, match=r"--only antmaze\* matches no trial"):
         select_trials(trials, ["antmaze*"])
+
+
+def test_trial_lock_is_exclusive_and_shows_as_running(tmp_path: Path) -> None:
+    spec = load_sweep_spec(write_spec(tmp_path, """
+        name: lk
+        steps: 300
+        seeds: 1
+        grids: [{datasets: [a.hdf5], algorithms: [iql], adversary: [false]}]
+    """))
+    (a,) = expand_grid(spec)
+    out = tmp_path / "out"
+    run_dir = trial_dir(out, a.name)
+    assert lock_holder(run_dir) is None
+    with trial_lock(run_dir):
+        assert lock_holder(run_dir)["pid"] == os.getpid()
+        assert [(s.state, s.step) for s in sweep_status([a], out)] == [("running", 0)]
+        assert format_status(sweep_status([a], out))[0] == "0/1 trials done, 1 running"
+        # a second open file of the same lock conflicts, as another process's would
+        with pytest.raises(TrialBusy, match=rf"{a.name}/LOCK: another process \(pid {os.getpid()} "), trial_lock(run_dir):
+            pass
+    assert lock_holder(run_dir) is None
+    assert [s.state for s in sweep_status([a], out)] == ["pending"]
+    with trial_lock(run_dir):  # released: can be taken again
+        pass
+
+
+def test_lock_of_a_killed_process_is_free(tmp_path: Path) -> None:
+    run_dir = tmp_path / "trial"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import pathlib, sys, time; from raorl.sweep import trial_lock\n"
+         "with trial_lock(pathlib.Path(sys.argv[1])):\n    print('held', flush=True); time.sleep(600)", str(run_dir)],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+        assert lock_holder(run_dir)["pid"] == holder.pid
+        with pytest.raises(TrialBusy, match=rf"pid {holder.pid}"), trial_lock(run_dir):
+            pass
+    finally:
+        holder.send_signal(signal.SIGKILL)
+        holder.wait()
+    assert lock_holder(run_dir) is None  # the kernel dropped the flock with the process
+    with trial_lock(run_dir):
+        assert lock_holder(run_dir)["pid"] == os.getpid()
+
+
+def test_local_sweep_skips_a_trial_another_process_runs(tmp_path: Path, hopper_hdf5: Path) -> None:
+    spec = load_sweep_spec(write_spec(tmp_path, f"""
+        name: busy
+        steps: 100
+        seeds: 1
+        grids: [{{datasets: ["{hopper_hdf5}"], algorithms: [rebrac], adversary: [false]}}]
+    """))
+    out = tmp_path / "out"
+    (trial,) = expand_grid(spec)
+    lines: list[str] = []
+    with trial_lock(trial_dir(out, trial.name)):
+        result = run_sweep(spec, out, backend="local", log=lines.append)
+    assert result.failed == {}
+    assert any(line.startswith(f"[1/1] skipped {trial.name}: ") and "is running this trial" in line for line in lines)
+    assert [s.state for s in result.status] == ["running"]  # status was read while the lock was held
+    assert not (trial_dir(out, trial.name) / "metrics.jsonl").exists()
 
 
 def test_only_runs_in_pattern_order_and_skips_done(tmp_path: Path, hopper_hdf5: Path,

@@ -17,7 +17,9 @@ Our own markers, not Ray Tune's experiment state, say what is finished: a trial 
 (JSON: final scores, the train config, the worker that ran it) when training ends, and records
 each finished robustness sweep in it. A restarted sweep skips trials whose ``DONE`` is complete,
 resumes half-trained trials from their own checkpoint (``TrainConfig(resume=True)``), and starts
-the rest; a finished trial's files are never touched again.
+the rest; a finished trial's files are never touched again. Several sweep processes may share one
+output directory (e.g. one ``--backend local`` process per core): a trial is flock-ed (its ``LOCK``
+file) while a process works on it, and the others skip it.
 
 On Ray every trial takes one CPU and its worker process is started with XLA pinned to one thread
 (:data:`SINGLE_THREAD_XLA_FLAGS` through Ray's ``runtime_env``, so it is in the environment before
@@ -28,7 +30,9 @@ the threading of this process).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import fcntl
 import fnmatch
 import json
 import os
@@ -36,7 +40,7 @@ import re
 import socket
 import time
 import traceback
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -62,6 +66,9 @@ PASSED_ENV_VARS = ("MINARI_DATASETS_PATH", "D4RL_DATASET_DIR", "RAORL_CACHE_DIR"
 
 DONE_FILE = "DONE"
 ERROR_FILE = "ERROR"
+LOCK_FILE = "LOCK"
+"""flock-ed by the process working on a trial, so that two sweeps started on the same output
+directory (e.g. one per core, with overlapping ``--only``) never run the same trial at once."""
 
 # pydantic validates the YAML against these stdlib dataclasses; unknown keys are errors
 _STRICT_KEYS = pydantic.ConfigDict(extra="forbid")
@@ -218,9 +225,10 @@ class TrialStatus:
 
     name: str
     """Trial name."""
-    state: Literal["done", "robustness", "partial", "failed", "pending"]
-    """done: trained and evaluated; robustness: trained, robustness missing; partial: checkpoint at
-    `step`; failed: the last attempt raised (see its ERROR file; a rerun retries); pending: not started."""
+    state: Literal["done", "robustness", "running", "partial", "failed", "pending"]
+    """done: trained and evaluated; robustness: trained, robustness missing; running: a live process
+    holds its lock; partial: checkpoint at `step`; failed: the last attempt raised (see its
+    ERROR file; a rerun retries); pending: not started."""
     step: int
     """Updates done (per seed): from DONE, else from the last checkpoint."""
     steps: int
@@ -380,11 +388,16 @@ def trial_status(trial: Trial, out_dir: str | Path) -> TrialStatus:
     run_dir = trial_dir(out_dir, trial.name)
     steps = trial.train.steps
     marker = read_done(run_dir)
-    if marker is not None:
-        missing = [r for r in trial.robustness if r.key not in marker["robustness"]]
-        return TrialStatus(trial.name, "robustness" if missing else "done", int(marker["step"]), steps)
+    missing = [] if marker is None else [r for r in trial.robustness if r.key not in marker["robustness"]]
+    if marker is not None and not missing:
+        return TrialStatus(trial.name, "done", int(marker["step"]), steps)
     meta = run_dir / "checkpoint" / "meta.json"
-    step = int(json.loads(meta.read_text())["step"]) if meta.exists() else 0
+    step = int(marker["step"]) if marker is not None else (
+        int(json.loads(meta.read_text())["step"]) if meta.exists() else 0)
+    if lock_holder(run_dir) is not None:
+        return TrialStatus(trial.name, "running", step, steps)
+    if marker is not None:
+        return TrialStatus(trial.name, "robustness", step, steps)
     if (run_dir / ERROR_FILE).exists():
         return TrialStatus(trial.name, "failed", step, steps)
     return TrialStatus(trial.name, "partial" if meta.exists() else "pending", step, steps)
@@ -397,12 +410,12 @@ def sweep_status(trials: Iterable[Trial], out_dir: str | Path) -> list[TrialStat
 
 def format_status(status: list[TrialStatus]) -> list[str]:
     """One summary line, then one line per trial that is not done."""
-    states = ("robustness", "partial", "failed", "pending")
+    states = ("robustness", "running", "partial", "failed", "pending")
     counts = [(state, sum(t.state == state for t in status)) for state in states]
     done = sum(t.state == "done" for t in status)
     lines = [", ".join([f"{done}/{len(status)} trials done", *(f"{n} {state}" for state, n in counts if n)])]
     for t in status:
-        if t.state in ("partial", "failed"):
+        if t.state in ("running", "partial", "failed"):
             lines.append(f"  {t.state:10s} {t.name} (step {t.step}/{t.steps})")
         elif t.state != "done":
             lines.append(f"  {t.state:10s} {t.name}")
@@ -412,15 +425,71 @@ def format_status(status: list[TrialStatus]) -> list[str]:
 # --------------------------------------------------------------------------- running one trial
 
 
+class TrialBusy(RuntimeError):
+    """Another live process holds the trial's lock."""
+
+
+def _try_flock(fd: int) -> bool:
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    return True
+
+
+def lock_holder(run_dir: Path) -> dict[str, Any] | None:
+    """Who holds the trial's lock (pid, host, started_at) if a live process does, else None."""
+    path = run_dir / LOCK_FILE
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except FileNotFoundError:
+        return None
+    try:
+        if _try_flock(fd):
+            return None  # nobody holds it (ours is released when fd closes)
+        try:
+            return json.loads(path.read_text())
+        except ValueError:
+            return {"pid": "?", "host": "?"}
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def trial_lock(run_dir: Path) -> Iterator[None]:
+    """Hold RUN_DIR/LOCK (an flock, so the kernel drops it when the process dies: no stale locks)
+    while working on the trial, or raise :class:`TrialBusy` at once if another process holds it."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    path = run_dir / LOCK_FILE
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        if not _try_flock(fd):
+            holder = lock_holder(run_dir) or {}
+            raise TrialBusy(f"{path}: another process (pid {holder.get('pid', '?')} on {holder.get('host', '?')}, "
+                            f"since {holder.get('started_at', '?')}) is running this trial")
+        os.ftruncate(fd, 0)
+        os.write(fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
+                                 "started_at": time.strftime("%Y-%m-%dT%H:%M:%S")}).encode())
+        yield
+    finally:
+        os.close(fd)  # releases the flock; the file stays (unlinking it would race with a new holder)
+
+
 def run_trial(trial: Trial, out_dir: str | Path, log: Log = print) -> dict[str, Any]:
     """Train (or resume) one trial, then run its missing robustness sweeps; returns its DONE marker.
 
     A trial whose DONE marker exists is not retrained; its marker must record the same train
-    config (a changed spec with an old output directory is an error, not a silent mix).
+    config (a changed spec with an old output directory is an error, not a silent mix). The trial's
+    lock is held meanwhile; :class:`TrialBusy` if another live process holds it.
     """
+    run_dir = trial_dir(out_dir, trial.name)
+    with trial_lock(run_dir):
+        return _run_locked_trial(trial, run_dir, log)
+
+
+def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
     from raorl.train import STATE_FILE, train
 
-    run_dir = trial_dir(out_dir, trial.name)
     done_path = run_dir / DONE_FILE
     try:
         marker = read_done(run_dir)
@@ -523,6 +592,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
             try:
                 run_trial(trial, out_dir, log)
                 log(f"[{i}/{len(todo)}] done {trial.name}")
+            except TrialBusy as err:  # another sweep on this directory has it: not a failure
+                log(f"[{i}/{len(todo)}] skipped {trial.name}: {err}")
             except Exception as err:  # one bad trial must not cost the others
                 result.failed[trial.name] = _first_line(err)
                 log(f"[{i}/{len(todo)}] FAILED {trial.name}: {_first_line(err)} "
