@@ -1,13 +1,46 @@
-"""Pieces every algorithm's state shares: observation statistics and the adversary's radius and bounds."""
+"""What every algorithm shares: the common config fields, observation statistics and the adversary's radius and bounds."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import jax
 import jax.numpy as jnp
 
 from raorl.adversary import AdversaryConfig, eps_from_stats
+
+
+@dataclass(frozen=True)
+class AlgoConfig:
+    """Fields of every base algorithm's config (defaults: TD3+BC's and IQL's, CORL); each algorithm adds its own."""
+
+    adversary: AdversaryConfig = AdversaryConfig()
+    """The relaxed state adversary (RAORL); adversary.enabled=False is the base algorithm."""
+    hidden_dims: tuple[int, ...] = (256, 256)
+    """Hidden layer widths of the actor and of every critic (and of IQL's value network)."""
+    actor_lr: float = 3e-4
+    """Adam learning rate of the actor (IQL: the initial rate of its cosine schedule)."""
+    critic_lr: float = 3e-4
+    """Adam learning rate of the critics."""
+    batch_size: int = 256
+    """Minibatch size (used by the train loop)."""
+    gamma: float = 0.99
+    """Discount factor."""
+    tau: float = 5e-3
+    """Polyak rate of the target networks (TD3 family: on actor updates; IQL: every update)."""
+    num_critics: int = 2
+    """Size of the critic ensemble (targets and advantages use the minimum over it)."""
+    normalize_states: bool = True
+    """The train loop normalises states with the dataset's mean and std."""
+    normalize_reward: bool = False
+    """Divide rewards by (max - min episode return) / 1000 before reward_scale and reward_bias."""
+    reward_scale: float = 1.0
+    """Rewards become r * reward_scale + reward_bias (after the optional normalisation)."""
+    reward_bias: float = 0.0
+    """Added to every reward after reward_scale (AntMaze: -1)."""
+    total_steps: int = 1_000_000
+    """Length of the run in updates, set by the train loop (only IQL's actor schedule uses it)."""
 
 
 def observation_fields(

@@ -21,8 +21,7 @@ from flax import struct
 from jax.scipy.stats import norm
 
 from raorl import adversary, losses
-from raorl.adversary import AdversaryConfig
-from raorl.algos.common import network_obs, observation_fields
+from raorl.algos.common import AlgoConfig, network_obs, observation_fields
 from raorl.networks import CriticEnsemble, TanhGaussianActor, ValueNet
 
 if TYPE_CHECKING:
@@ -30,41 +29,18 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True)
-class Config:
-    """IQL with the IQL paper's / CORL's hyperparameters; per-dataset values in configs/iql/."""
+class Config(AlgoConfig):
+    """IQL with the IQL paper's / CORL's hyperparameters; per-dataset values in configs/iql/.
 
-    adversary: AdversaryConfig = AdversaryConfig()
-    """The relaxed state adversary (RAORL); adversary.enabled=False is the base algorithm."""
-    hidden_dims: tuple[int, ...] = (256, 256)
-    """Hidden layer widths of the actor, the critics and the value network."""
-    actor_lr: float = 3e-4
-    """Initial Adam learning rate of the actor (cosine-decayed to 0 over total_steps)."""
-    critic_lr: float = 3e-4
-    """Adam learning rate of the critics."""
+    The actor's learning rate is cosine-decayed to 0 over total_steps; the target critics move every update.
+    """
+
     value_lr: float = 3e-4
     """Adam learning rate of the value network."""
-    batch_size: int = 256
-    """Minibatch size (used by the train loop)."""
-    gamma: float = 0.99
-    """Discount factor."""
-    tau: float = 5e-3
-    """Polyak rate of the target critics (every update)."""
     expectile: float = 0.7
     """Expectile of the value regression (Eq. 5); 0.5 is the mean, larger values approach the max."""
     temperature: float = 3.0
     """Inverse temperature beta of the advantage weights exp(beta * A) (Eq. 7)."""
-    num_critics: int = 2
-    """Size of the critic ensemble (V and the advantage use the minimum over it)."""
-    normalize_states: bool = True
-    """The train loop normalises states with the dataset's mean and std."""
-    normalize_reward: bool = False
-    """Divide rewards by (max - min episode return) / 1000 before reward_scale and reward_bias (MuJoCo: on)."""
-    reward_scale: float = 1.0
-    """Rewards become r * reward_scale + reward_bias (after the optional normalisation)."""
-    reward_bias: float = 0.0
-    """Added to every reward after reward_scale (AntMaze: -1)."""
-    total_steps: int = 1_000_000
-    """Length of the run in updates (set by the train loop): the horizon of the actor's cosine schedule."""
 
 
 class State(struct.PyTreeNode):

@@ -21,8 +21,7 @@ import optax
 from flax import struct
 
 from raorl import adversary, losses
-from raorl.adversary import AdversaryConfig
-from raorl.algos.common import network_obs, observation_fields
+from raorl.algos.common import AlgoConfig, network_obs, observation_fields
 from raorl.networks import CriticEnsemble, DeterministicActor
 
 if TYPE_CHECKING:
@@ -33,45 +32,19 @@ ActorObjective = Callable[[jax.Array, jax.Array, jax.Array], jax.Array]
 
 
 @dataclass(frozen=True)
-class TD3Base:
+class TD3Base(AlgoConfig):
     """Fields shared by the TD3 family (TD3+BC, ReBRAC); the defaults are TD3+BC's (CORL)."""
 
-    adversary: AdversaryConfig = AdversaryConfig()
-    """The relaxed state adversary (RAORL); adversary.enabled=False is the base algorithm."""
-    hidden_dims: tuple[int, ...] = (256, 256)
-    """Hidden layer widths of the actor and of every critic."""
-    actor_lr: float = 3e-4
-    """Adam learning rate of the actor."""
-    critic_lr: float = 3e-4
-    """Adam learning rate of the critics."""
-    batch_size: int = 256
-    """Minibatch size (used by the train loop)."""
-    gamma: float = 0.99
-    """Discount factor."""
-    tau: float = 5e-3
-    """Polyak rate of the target actor and critics (applied on actor updates)."""
     policy_noise: float = 0.2
     """Std of the target policy smoothing noise."""
     noise_clip: float = 0.5
     """Clip of the target policy smoothing noise."""
     policy_freq: int = 2
     """One actor and target update every policy_freq critic updates."""
-    num_critics: int = 2
-    """Size of the critic ensemble (the target is the minimum over it)."""
     critic_layer_norm: bool = False
     """LayerNorm after every hidden layer of the critics."""
     hidden_bias_init: float | None = None
     """Constant init of hidden-layer biases; None: PyTorch's fan-in uniform (TD3+BC). ReBRAC: 0.1 (CORL)."""
-    normalize_states: bool = True
-    """The train loop normalises states with the dataset's mean and std."""
-    normalize_reward: bool = False
-    """Divide rewards by (max - min episode return) / 1000 before reward_scale and reward_bias."""
-    reward_scale: float = 1.0
-    """Rewards become r * reward_scale + reward_bias (after the optional normalisation)."""
-    reward_bias: float = 0.0
-    """Added to every reward after reward_scale (AntMaze: -1)."""
-    total_steps: int = 1_000_000
-    """Length of the run in updates, set by the train loop (only IQL's actor schedule uses it)."""
 
 
 @dataclass(frozen=True)
