@@ -30,15 +30,19 @@ def write_run(root: Path, name: str, dataset: str, algo: str, adversary: bool, f
     return run
 
 
-def write_attack(run: Path, scores: dict[float, list[float]]) -> None:
+def write_attack(run: Path, scores: dict[float, list[float]], masses: dict[float, list[float]] | None = None) -> None:
+    """min_q attack results (eps -> per-seed scores) and optionally mass-ratio results, in one results file."""
+    conditions = [(Condition("min_q", eps=eps, attack_order="first", attack_steps=10), per_seed)
+                  for eps, per_seed in scores.items()]
+    conditions += [(Condition("mass", mass_ratio=ratio), per_seed) for ratio, per_seed in (masses or {}).items()]
     records = [
         RobustnessRecord(run=run.name, run_dir=str(run), algorithm="rebrac", seed=seed, env_id="Hopper-v5",
-                         condition=Condition("min_q", eps=eps, attack_order="first", attack_steps=10), episodes=2,
+                         condition=condition, episodes=2,
                          eval_seed=0, max_episode_steps=None, returns=(1.0, 2.0), return_mean=1.5, return_std=0.5,
                          score_mean=score, score_std=0.0)
-        for eps, per_seed in scores.items() for seed, score in enumerate(per_seed)
+        for condition, per_seed in conditions for seed, score in enumerate(per_seed)
     ]
-    (run / "robustness").mkdir()
+    (run / "robustness").mkdir(exist_ok=True)
     write_results(records, run / "robustness")
 
 
@@ -197,3 +201,41 @@ def test_attack_that_raises_both_scores_is_not_a_verdict(tmp_path: Path) -> None
     assert "under the min_q (first order) attack: **not testable**: the attack raised both methods' scores " \
            "(mean drop from the smallest radius to the mean over the larger ones -20.0 (RAORL) vs -35.0 (ReBRAC) " \
            "over 1 dataset)." in claims
+
+
+def test_readme_block_is_replaced_and_the_rest_kept(results: Path, tmp_path: Path) -> None:
+    # a changed-dynamics sweep too: it is in report.md but not in the README block
+    write_attack(results / "trials" / "me__rebrac__base", {0.0: [100.0] * 3, 0.05: [70.0] * 3, 0.1: [60.0] * 3},
+                 masses={0.5: [50.0] * 3, 1.0: [100.0] * 3})
+    readme = tmp_path / "README.md"
+    readme.write_text("# Title\n\nintro\n\n<!-- raorl report: start -->\nold table\n<!-- raorl report: end -->\n\ntail\n")
+    paths = make_report(results, readme=readme)
+    text = readme.read_text()
+    assert readme in paths
+    assert text.startswith("# Title\n\nintro\n\n<!-- raorl report: start -->\n")
+    assert text.endswith("<!-- raorl report: end -->\n\ntail\n")
+    assert "old table" not in text
+    block = text[text.index("start -->"):text.index("<!-- raorl report: end")]
+    # headings one level down; the claims, Table 1, both ablations and the attack table, no dynamics tables
+    assert "\n### Claims\n" in block and "\n### Table 1: final normalised score\n" in block
+    assert "### Ablation: ReBRAC vs RAORL" in block and "### Table 2 (left): IQL vs IQL+RA" in block
+    assert f"### Robustness: {ME}, min_q (first order)" in block
+    assert f"## Robustness: {ME}, mass" in (results / "report" / "report.md").read_text()
+    assert f"Robustness: {ME}, mass" not in block
+    assert "IQL+RA >= IQL on average over datasets: **held**" in block
+    assert row_of(block, "0.05", "min_q (first order)") == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "61.2"]
+    # figure links are relative to the README
+    assert "(sweep/report/curves/hopper-medium-expert-v0.png)" in block
+    assert "(sweep/report/robustness/hopper-medium-expert-v0.png)" in block
+    make_report(results, readme=readme)
+    assert readme.read_text() == text  # regenerating changes nothing
+
+
+def test_readme_without_markers_is_an_error(results: Path, tmp_path: Path) -> None:
+    readme = tmp_path / "README.md"
+    readme.write_text("# no markers\n")
+    with pytest.raises(ValueError, match=r"README.md: needs one line '<!-- raorl report: start -->'"):
+        make_report(results, readme=readme)
+    assert readme.read_text() == "# no markers\n"
+    with pytest.raises(FileNotFoundError, match=r"missing.md: no such file"):
+        make_report(results, readme=tmp_path / "missing.md")

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -30,6 +31,7 @@ import numpy as np
 import tyro
 from matplotlib.figure import Figure
 
+from raorl.checkpoint import atomic_write_bytes
 from raorl.data.registry import LEVELS, LOCAL_TASKS, family_of
 from raorl.sweep import dataset_slug
 
@@ -154,11 +156,15 @@ class ReportArgs:
     """Directory holding run directories (a sweep's output, or runs/), searched recursively."""
     out: Path | None = None
     """Output directory; default RESULTS_DIR/report."""
+    readme: Path | None = None
+    """Also rewrite the block between the lines `<!-- raorl report: start -->` and
+    `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the claims, Table 1, the
+    ablations and the attack tables; the rest of the file is kept."""
 
 
 def run_report_cli(args: ReportArgs) -> list[str]:
     """``raorl report``: the written files, one per line."""
-    return [str(p) for p in make_report(args.results_dir, args.out)]
+    return [str(p) for p in make_report(args.results_dir, args.out, readme=args.readme)]
 
 
 # --------------------------------------------------------------------------- reading results
@@ -462,14 +468,18 @@ def robustness_curves(pairs: Sequence[tuple[Run, Any]]) -> dict[tuple[str, str],
     return {k: {m: Curve(p) for m, p in v.items()} for k, v in acc.items()}
 
 
-def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, Method], Score]) -> list[str]:
-    """Table 2 (right) layout: one table per dataset and sweep, rows = magnitude, columns = methods."""
+def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, Method], Score],
+                      attacks_only: bool = False) -> list[str]:
+    """Table 2 (right) layout: one table per dataset and sweep, rows = magnitude, columns = methods
+    (with ``attacks_only``, only the observation attacks, not the changed dynamics)."""
     out = []
     episodes = {}
     for run, rec in pairs:
         episodes.setdefault((run.dataset, rec.condition.label), set()).add(rec.episodes)
     ordered = sorted(robustness_curves(pairs).items(), key=lambda kv: (_dataset_order(kv[0][0]), kv[0][1]))
     for (dataset, label), curves in ordered:
+        if attacks_only and label.split()[0] not in ATTACK_NAMES:
+            continue
         methods = sorted(curves, key=_method_order)
         paper_col = label.startswith("min_q") and task_of(dataset) == PAPER_ATTACK_DATASET and any(
             m.base_label == "RAORL" for m in methods)
@@ -610,8 +620,35 @@ def robustness_figures(pairs: Sequence[tuple[Run, Any]], out_dir: Path) -> list[
 # --------------------------------------------------------------------------- the report
 
 
-def make_report(results_dir: str | Path, out_dir: str | Path | None = None) -> list[Path]:
-    """Write report.md and the figures for every result under ``results_dir``; returns the files written."""
+README_START = "<!-- raorl report: start -->"
+README_END = "<!-- raorl report: end -->"
+
+
+def splice_block(path: Path, block: Sequence[str]) -> None:
+    """Replace the lines strictly between README_START and README_END in ``path`` with ``block``."""
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such file (--readme)")
+    lines = path.read_text().splitlines()
+    starts = [i for i, ln in enumerate(lines) if ln.strip() == README_START]
+    ends = [i for i, ln in enumerate(lines) if ln.strip() == README_END]
+    if len(starts) != 1 or len(ends) != 1 or ends[0] < starts[0]:
+        raise ValueError(f"{path}: needs one line {README_START!r} followed by one line {README_END!r} "
+                         f"(found {len(starts)} and {len(ends)})")
+    new = [*lines[:starts[0] + 1], *block, *lines[ends[0]:]]
+    atomic_write_bytes(path, ("\n".join(new) + "\n").encode())
+
+
+def _demote(lines: Iterable[str]) -> list[str]:
+    """Headings one level down, so the block sits under a section of the host file."""
+    return [f"#{ln}" if ln.startswith("#") else ln for ln in lines]
+
+
+def make_report(results_dir: str | Path, out_dir: str | Path | None = None, readme: str | Path | None = None) -> list[Path]:
+    """Write report.md and the figures for every result under ``results_dir``; returns the files written.
+
+    With ``readme``, the claims, Table 1, the ablations and the attack tables also replace the block
+    between README_START and README_END of that file, with figure links relative to it.
+    """
     results_dir = Path(results_dir)
     if not results_dir.is_dir():
         raise FileNotFoundError(f"{results_dir}: no such results directory")
@@ -628,4 +665,14 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None) -> l
              "## Figures", "", *(f"- [{p.relative_to(out)}]({p.relative_to(out)})" for p in figures), ""]
     report = out / "report.md"
     report.write_text("\n".join(lines))
-    return [report, *figures]
+    if readme is None:
+        return [report, *figures]
+    readme = Path(readme)
+    rel = [Path(os.path.relpath(p, readme.resolve().parent)).as_posix() for p in figures]
+    block = ["", f"Generated by `raorl report {results_dir} --readme {readme}` from {_count(len(runs), 'run')}.", "",
+             *_demote([*claims(scores, pairs), *table1(scores), *ablation(scores),
+                       *robustness_tables(pairs, scores, attacks_only=True)]),
+             "Figures (learning curves; robustness under attack and changed mass and friction): "
+             + ", ".join(f"[{Path(r).stem}{' (robustness)' if '/robustness/' in r else ''}]({r})" for r in rel) + ".", ""]
+    splice_block(readme, block)
+    return [report, *figures, readme]
