@@ -16,13 +16,13 @@ import tqdm.auto
 
 from raorl.report import make_report
 from raorl.sweep import (
-    lock_holder,
     SINGLE_THREAD_XLA_FLAGS,
     SweepArgs,
     TrialBusy,
     expand_grid,
     format_status,
     load_sweep_spec,
+    lock_holder,
     run_sweep,
     run_sweep_cli,
     run_trial,
