@@ -239,3 +239,30 @@ def test_readme_without_markers_is_an_error(results: Path, tmp_path: Path) -> No
     assert readme.read_text() == "# no markers\n"
     with pytest.raises(FileNotFoundError, match=r"missing.md: no such file"):
         make_report(results, readme=tmp_path / "missing.md")
+
+
+def test_progress_lists_the_unfinished_trials_of_the_sweep(results: Path, tmp_path: Path) -> None:
+    # the grid: RAORL and ReBRAC on ME, 2 seeds, one trial per seed; only ReBRAC seed 0 has a DONE
+    spec = {"name": "unit", "steps": 100, "seeds": 2, "seeds_per_trial": 1,
+            "grids": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [True, False]}]}
+    (results / "sweep.json").write_text(json.dumps(spec))
+    done = {"name": "hopper-medium-expert-v0__rebrac__base__s0", "step": 100, "scores": [100.0], "robustness": [],
+            "train": {}}
+    (results / "trials" / done["name"]).mkdir()
+    (results / "trials" / done["name"] / "DONE").write_text(json.dumps(done))
+    (results / "trials" / "hopper-medium-expert-v0__rebrac__raorl__s1" / "ERROR").parent.mkdir()
+    (results / "trials" / "hopper-medium-expert-v0__rebrac__raorl__s1" / "ERROR").write_text("boom")
+    readme = tmp_path / "README.md"
+    readme.write_text("<!-- raorl report: start -->\n<!-- raorl report: end -->\n")
+    make_report(results, readme=readme)
+    report = (results / "report" / "report.md").read_text()
+    assert f"1 of the 4 trials of sweep `unit` have finished (grid from `{results / 'sweep.json'}`" in report
+    assert row_of(report, ME, "Not finished (3 trials; pending unless marked):") == [ME, "RAORL", "0, 1 (failed)"]
+    rows = report[report.index("Not finished"):report.index("## Claims")]
+    assert f"| {ME} | ReBRAC | 1 |" in rows
+    assert "### Progress" in readme.read_text()
+
+
+def test_no_progress_section_without_a_sweep_spec(results: Path) -> None:
+    make_report(results)
+    assert "## Progress" not in (results / "report" / "report.md").read_text()

@@ -10,6 +10,7 @@ written by ``raorl train`` and by each trial of ``raorl sweep``) and every robus
 * the ablation (Section 5.2, Table 2 left): each base algorithm against itself + the adversary;
 * robustness (Section 5.3, Table 2 right, Figure 2): score per attack radius or dynamics ratio;
 * claims: whether the paper's three qualitative claims hold in these results, with the numbers;
+* progress, for a sweep's output directory: how many of its grid's trials have finished, and which not;
 
 plus a learning-curve figure per dataset and robustness figures. Every table states the budget
 (updates, batch size, seeds) read from the runs' configs. Std over seeds is the population std
@@ -33,7 +34,7 @@ from matplotlib.figure import Figure
 
 from raorl.checkpoint import atomic_write_bytes
 from raorl.data.registry import LEVELS, LOCAL_TASKS, family_of
-from raorl.sweep import dataset_slug
+from raorl.sweep import SPEC_FILE, dataset_slug, expand_grid, load_sweep_spec, sweep_status
 
 Cell = tuple[float, float | None]
 """(mean, std) of a score; std None where the paper prints a single number."""
@@ -158,8 +159,8 @@ class ReportArgs:
     """Output directory; default RESULTS_DIR/report."""
     readme: Path | None = None
     """Also rewrite the block between the lines `<!-- raorl report: start -->` and
-    `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the claims, Table 1, the
-    ablations and the attack tables; the rest of the file is kept."""
+    `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the sweep's progress, the
+    claims, Table 1, the ablations and the attack tables; the rest of the file is kept."""
 
 
 def run_report_cli(args: ReportArgs) -> list[str]:
@@ -565,6 +566,39 @@ def claims(scores: dict[tuple[str, Method], Score], pairs: Sequence[tuple[Run, A
 # --------------------------------------------------------------------------- figures
 
 
+def progress(results_dir: Path) -> list[str]:
+    """How much of the sweep whose spec is ``results_dir/sweep.json`` has finished, and what is left,
+    grouped by dataset and method (seeds not started are listed bare, the others with their state);
+    no lines for a directory that is not a sweep's output.
+
+    A trial counts as finished when its DONE marker holds every robustness sweep the spec asks of it
+    (``raorl sweep --status``'s "done"), so tables built from partly evaluated trials say so.
+    """
+    spec_path = results_dir / SPEC_FILE
+    if not spec_path.exists():
+        return []
+    spec = load_sweep_spec(spec_path)
+    trials = expand_grid(spec)
+    left: dict[tuple[str, str], list[str]] = {}
+    for trial, status in zip(trials, sweep_status(trials, results_dir)):
+        if status.state != "done":
+            cfg = trial.train
+            method = Method(cfg.algo, cfg.adversary, cfg.eps, cfg.alpha, tuple(cfg.set)).label(with_overrides=True)
+            seeds = f"{cfg.seed}" if cfg.seeds == 1 else f"{cfg.seed}-{cfg.seed + cfg.seeds - 1}"
+            left.setdefault((cfg.dataset, method), []).append(seeds if status.state == "pending" else
+                                                              f"{seeds} ({status.state})")
+    n_left = sum(len(v) for v in left.values())
+    lines = ["## Progress", "",
+             f"{len(trials) - n_left} of the {_count(len(trials), 'trial')} of sweep `{spec.name}` have finished "
+             f"(grid from `{spec_path}`; `raorl sweep {spec.name} --status` shows the same)."]
+    if not left:
+        return [*lines, ""]
+    rows = [(dataset, method, ", ".join(seeds)) for (dataset, method), seeds in
+            sorted(left.items(), key=lambda kv: (_dataset_order(kv[0][0]), kv[0][1]))]
+    return [*lines, "", f"Not finished ({_count(n_left, 'trial')}; pending unless marked):", "",
+            *_table(["dataset", "method", "seeds"], rows), ""]
+
+
 def learning_curves(runs: Sequence[Run], out_dir: Path) -> list[Path]:
     """One PNG per dataset: normalised score against updates, mean over seeds ± std per method."""
     paths = []
@@ -646,7 +680,7 @@ def _demote(lines: Iterable[str]) -> list[str]:
 def make_report(results_dir: str | Path, out_dir: str | Path | None = None, readme: str | Path | None = None) -> list[Path]:
     """Write report.md and the figures for every result under ``results_dir``; returns the files written.
 
-    With ``readme``, the claims, Table 1, the ablations and the attack tables also replace the block
+    With ``readme``, the progress, claims, Table 1, ablations and attack tables also replace the block
     between README_START and README_END of that file, with figure links relative to it.
     """
     results_dir = Path(results_dir)
@@ -662,7 +696,7 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     curve_pngs, robustness_pngs = learning_curves(runs, out), robustness_figures(pairs, out)
     figures = curve_pngs + robustness_pngs
     # the sections the README block shares with report.md, computed once
-    summary = [*claims(scores, pairs), *table1(scores), *ablation(scores)]
+    summary = [*progress(results_dir), *claims(scores, pairs), *table1(scores), *ablation(scores)]
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *robustness_tables(pairs, scores),
              "## Figures", "", *(f"- [{p.relative_to(out)}]({p.relative_to(out)})" for p in figures), ""]

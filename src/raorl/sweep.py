@@ -65,6 +65,8 @@ PASSED_ENV_VARS = ("MINARI_DATASETS_PATH", "D4RL_DATASET_DIR", "RAORL_CACHE_DIR"
 """Driver environment variables forwarded to Ray workers (where datasets live, which backend)."""
 
 DONE_FILE = "DONE"
+SPEC_FILE = "sweep.json"
+"""The spec a sweep last ran with, written into its output directory (``raorl report`` reads the grid from it)."""
 ERROR_FILE = "ERROR"
 LOCK_FILE = "LOCK"
 """flock-ed by the process working on a trial, so that two sweeps started on the same output
@@ -577,7 +579,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     out_dir = Path(out_dir).resolve()
     trials = expand_grid(spec)
     out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "sweep.json").write_text(json.dumps(dataclasses.asdict(spec), indent=1) + "\n")
+    (out_dir / SPEC_FILE).write_text(json.dumps(dataclasses.asdict(spec), indent=1) + "\n")
     before = sweep_status(trials, out_dir)
     for line in [f"sweep {spec.name}: {len(trials)} trials in {out_dir}", *format_status(before)]:
         log(line)
