@@ -207,6 +207,8 @@ def test_readme_block_is_replaced_and_the_rest_kept(results: Path, tmp_path: Pat
     # a changed-dynamics sweep too: it is in report.md but not in the README block
     write_attack(results / "trials" / "me__rebrac__base", {0.0: [100.0] * 3, 0.05: [70.0] * 3, 0.1: [60.0] * 3},
                  masses={0.5: [50.0] * 3, 1.0: [100.0] * 3})
+    write_attack(results / "trials" / "me__rebrac__raorl", {0.0: [100.0] * 3, 0.05: [89.0, 90.0, 91.0], 0.1: [80.0] * 3},
+                 masses={0.5: [40.0] * 3, 1.0: [100.0] * 3, 1.5: [70.0] * 3})
     readme = tmp_path / "README.md"
     readme.write_text("# Title\n\nintro\n\n<!-- raorl report: start -->\nold table\n<!-- raorl report: end -->\n\ntail\n")
     paths = make_report(results, readme=readme)
@@ -220,7 +222,10 @@ def test_readme_block_is_replaced_and_the_rest_kept(results: Path, tmp_path: Pat
     assert "\n### Claims\n" in block and "\n### Table 1: final normalised score\n" in block
     assert "### Ablation: ReBRAC vs RAORL" in block and "### Table 2 (left): IQL vs IQL+RA" in block
     assert f"### Robustness: {ME}, min_q (first order)" in block
-    assert f"## Robustness: {ME}, mass" in (results / "report" / "report.md").read_text()
+    report = (results / "report" / "report.md").read_text()
+    assert f"## Robustness: {ME}, mass" in report
+    # the off-nominal mean: RAORL (40 + 70) / 2, ReBRAC its one ratio 0.5; the nominal 100 left out
+    assert row_of(report, "mean, ratio ≠ 1", f"## Robustness: {ME}, mass") == ["mean, ratio ≠ 1", "55.0", "50.0"]
     assert f"Robustness: {ME}, mass" not in block
     assert "IQL+RA >= IQL on average over datasets: **held**" in block
     assert row_of(block, "0.05", "min_q (first order)") == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "61.2"]

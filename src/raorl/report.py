@@ -469,10 +469,15 @@ def robustness_curves(pairs: Sequence[tuple[Run, Any]]) -> dict[tuple[str, str],
     return {k: {m: Curve(p) for m, p in v.items()} for k, v in acc.items()}
 
 
+OFF_NOMINAL = "mean, ratio ≠ 1"
+"""First cell of a changed-dynamics table's last row: each method's score averaged over the off-nominal ratios."""
+
+
 def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, Method], Score],
                       attacks_only: bool = False) -> list[str]:
     """Table 2 (right) layout: one table per dataset and sweep, rows = magnitude, columns = methods
-    (with ``attacks_only``, only the observation attacks, not the changed dynamics)."""
+    (with ``attacks_only``, only the observation attacks, not the changed dynamics). A changed-dynamics
+    table ends with each method's mean over the ratios other than 1 (the nominal simulator)."""
     out = []
     episodes = {}
     for run, rec in pairs:
@@ -493,6 +498,12 @@ def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, 
             if paper_col:
                 row.append(fmt(PAPER_ATTACK_RAORL[x], None) if x in PAPER_ATTACK_RAORL else DASH)
             rows.append(row)
+        if header[0] == "ratio" and 1.0 in xs and len(xs) > 1:
+            # one number per method for the whole changed-dynamics sweep (the paper's Figure 2 reads this way)
+            rows.append([OFF_NOMINAL, *(fmt(float(np.mean([c.mean(x) for x in c.points if x != 1.0])), None)
+                                        if any(x != 1.0 for x in c.points) else DASH
+                                        for c in map(curves.get, methods)),
+                         *([DASH] if paper_col else [])])
         cells = [(m, scores[(dataset, m)]) for m in methods if (dataset, m) in scores]
         eps_note = f"episodes per point and seed: {', '.join(str(e) for e in sorted(episodes[(dataset, label)]))}"
         out += [f"## Robustness: {dataset}, {label}", "", f"{budget_line(cells) if cells else ''} Normalised score, "
