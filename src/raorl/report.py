@@ -34,7 +34,7 @@ from matplotlib.figure import Figure
 
 from raorl.checkpoint import atomic_write_bytes
 from raorl.data.registry import LEVELS, LOCAL_TASKS, family_of
-from raorl.sweep import SPEC_FILE, dataset_slug, expand_grid, load_sweep_spec, sweep_status
+from raorl.sweep import SPEC_FILE, dataset_slug, expand_grid, load_sweep_spec, seed_range, sweep_status
 
 Cell = tuple[float, float | None]
 """(mean, std) of a score; std None where the paper prints a single number."""
@@ -484,12 +484,13 @@ def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, 
         episodes.setdefault((run.dataset, rec.condition.label), set()).add(rec.episodes)
     ordered = sorted(robustness_curves(pairs).items(), key=lambda kv: (_dataset_order(kv[0][0]), kv[0][1]))
     for (dataset, label), curves in ordered:
-        if attacks_only and label.split()[0] not in ATTACK_NAMES:
+        is_attack = label.split()[0] in ATTACK_NAMES
+        if attacks_only and not is_attack:
             continue
         methods = sorted(curves, key=_method_order)
         paper_col = label.startswith("min_q") and task_of(dataset) == PAPER_ATTACK_DATASET and any(
             m.base_label == "RAORL" for m in methods)
-        header = ["eps" if label.split()[0] in ATTACK_NAMES else "ratio"]
+        header = ["eps" if is_attack else "ratio"]
         header += [m.label() for m in methods] + (["RAORL (paper)"] if paper_col else [])
         xs = sorted({x for c in curves.values() for x in c.points})
         rows = []
@@ -498,17 +499,20 @@ def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, 
             if paper_col:
                 row.append(fmt(PAPER_ATTACK_RAORL[x], None) if x in PAPER_ATTACK_RAORL else DASH)
             rows.append(row)
-        if header[0] == "ratio" and 1.0 in xs and len(xs) > 1:
+        if not is_attack and 1.0 in xs and len(xs) > 1:
             # one number per method for the whole changed-dynamics sweep (the paper's Figure 2 reads this way)
-            rows.append([OFF_NOMINAL, *(fmt(float(np.mean([c.mean(x) for x in c.points if x != 1.0])), None)
-                                        if any(x != 1.0 for x in c.points) else DASH
-                                        for c in map(curves.get, methods)),
-                         *([DASH] if paper_col else [])])
+            rows.append([OFF_NOMINAL, *map(_off_nominal, map(curves.get, methods)), *([DASH] if paper_col else [])])
         cells = [(m, scores[(dataset, m)]) for m in methods if (dataset, m) in scores]
         eps_note = f"episodes per point and seed: {', '.join(str(e) for e in sorted(episodes[(dataset, label)]))}"
         out += [f"## Robustness: {dataset}, {label}", "", f"{budget_line(cells) if cells else ''} Normalised score, "
                 f"mean ± std over seeds; {eps_note}.".strip(), "", *_table(header, rows), ""]
     return out
+
+
+def _off_nominal(curve: Curve) -> str:
+    """The curve's mean score over its ratios other than 1, formatted; a dash if it has none."""
+    off = [curve.mean(x) for x in curve.points if x != 1.0]
+    return fmt(float(np.mean(off)), None) if off else DASH
 
 
 def _drop(curve: Curve) -> tuple[float, float, float] | None:
@@ -595,7 +599,7 @@ def progress(results_dir: Path) -> list[str]:
         if status.state != "done":
             cfg = trial.train
             method = Method(cfg.algo, cfg.adversary, cfg.eps, cfg.alpha, tuple(cfg.set)).label(with_overrides=True)
-            seeds = f"{cfg.seed}" if cfg.seeds == 1 else f"{cfg.seed}-{cfg.seed + cfg.seeds - 1}"
+            seeds = seed_range(cfg.seed, cfg.seeds)
             left.setdefault((cfg.dataset, method), []).append(seeds if status.state == "pending" else
                                                               f"{seeds} ({status.state})")
     n_left = sum(len(v) for v in left.values())

@@ -316,6 +316,11 @@ def variant_tag(adversary: bool, eps: float | None, alpha: float | None) -> str:
     return "_".join(parts)
 
 
+def seed_range(first: int, n: int) -> str:
+    """The seeds first..first+n-1 as trial names and reports write them: ``3`` or ``0-2``."""
+    return f"{first}" if n == 1 else f"{first}-{first + n - 1}"
+
+
 def seed_groups(spec: SweepSpec) -> list[tuple[int, int]]:
     """(first seed, number of seeds) of each trial of one configuration."""
     per = spec.seeds_per_trial or spec.seeds
@@ -338,7 +343,7 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                     pairs = [(e, a) for e in grid.eps for a in grid.alpha] if adversary else [(None, None)]
                     for eps, alpha in pairs:
                         for first, n in seed_groups(spec):
-                            seeds = f"s{first}" if n == 1 else f"s{first}-{first + n - 1}"
+                            seeds = f"s{seed_range(first, n)}"
                             parts = [dataset_slug(dataset), algo, variant_tag(adversary, eps, alpha)]
                             name = "__".join([*parts, *([grid.tag] if grid.tag else []), seeds])
                             if name in trials:
