@@ -136,7 +136,7 @@ def main(args: ProfileArgs) -> None:
     for kind, ms in kinds.most_common():
         if ms / total >= 0.005:
             print(f"| {kind} | {ms:.1f} | {100 * ms / total:.1f}% |")
-    print(f"\n| costliest kernels | calls | ms | share | GFLOP/s | shape | operation |\n|---|---|---|---|---|---|---|")
+    print("\n| costliest kernels | calls | ms | share | GFLOP/s | shape | operation |\n|---|---|---|---|---|---|---|")
     for name, ms in per_kernel.most_common(args.top):
         rate = f"{flops[name] * calls[name] / ms / 1e6:.1f}" if name in flops else "-"
         shape, op = info[name]

@@ -230,6 +230,33 @@ def test_bad_sweeps_are_rejected() -> None:
     assert [c.eps for c in robustness_conditions(attack="min_q")] == list(rb.DEFAULT_EPS)
 
 
+@pytest.mark.parametrize("flags", [[], ["--attack", "min_q", "--dynamics", "mass"]])
+def test_cli_needs_exactly_one_perturbation(flags: list[str], tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from raorl.cli import main
+
+    assert main(["robustness", str(tmp_path), *flags]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "give exactly one of attack or dynamics" in err and "\n" not in err
+
+
+def test_cli_options_and_sweep_entries_share_one_grid() -> None:
+    """`raorl robustness` and the sweep YAML's robustness entries expose the same perturbation fields."""
+    import dataclasses
+
+    from raorl.robustness import RobustnessArgs
+    from raorl.robustness_grid import RobustnessGrid
+    from raorl.sweep import RobustnessSpec
+
+    grid = {f.name for f in dataclasses.fields(RobustnessGrid)}
+    assert {"attack", "eps", "dynamics", "ratios", "episodes", "max_episode_steps"} <= grid
+    for kind, own in ((RobustnessArgs, {"runs", "out", "workers"}), (RobustnessSpec, {"datasets", "algorithms", "adversary"})):
+        assert {f.name for f in dataclasses.fields(kind)} == grid | own
+    args = RobustnessArgs(runs=(Path("r"),), dynamics="friction", ratios=(0.5, 2.0), episodes=3)
+    spec = RobustnessSpec(datasets=("d",), dynamics="friction", ratios=(0.5, 2.0), episodes=3)
+    assert args.evaluate_kwargs() == spec.evaluate_kwargs() == {
+        "dynamics": "friction", "ratios": [0.5, 2.0], "episodes": 3, "seed": 0, "max_episode_steps": None}
+
+
 # --------------------------------------------------------------------------- results and plots
 
 

@@ -132,6 +132,17 @@ def test_shipped_cpu_protocol() -> None:
         "hopper-medium-small-v0__rebrac__raorl__s0", "hopper-medium-small-v0__rebrac__base__s0"]
 
 
+def test_shipped_robustness_keys_match_the_committed_trials() -> None:
+    """A finished trial records the keys of the robustness sweeps it ran; a change to how a sweep is
+    declared must keep those keys, or every committed trial would be evaluated again."""
+    repo = Path(__file__).resolve().parents[1]
+    done = repo / "results" / "cpu_protocol" / "trials" / "hopper-medium-expert-v0__rebrac__raorl__s0" / "DONE"
+    if not done.is_file():
+        pytest.skip(f"{done} is not in this checkout")
+    spec = load_sweep_spec("cpu_protocol")
+    assert [r.key for r in spec.robustness] == json.loads(done.read_text())["robustness"]
+
+
 def test_duplicate_trials_need_tags(tmp_path: Path) -> None:
     body = """
         name: dup

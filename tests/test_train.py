@@ -114,7 +114,8 @@ def test_eval_command(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureF
 def test_bad_flag_value_is_one_line(capsys: pytest.CaptureFixture) -> None:
     assert main(["train", "--steps", "abc"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("raorl: error:") and "\n" not in err
+    # the option and the bad value, not only the title of tyro's error box ("Value error")
+    assert err.startswith("raorl: error:") and "--steps" in err and "'abc'" in err and "\n" not in err
 
 
 def test_bad_override_is_one_line(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

@@ -235,10 +235,30 @@ def _parse(kind: Any, argv: Sequence[str], prog: str) -> Any:
         if e.code in (0, None):
             sys.stdout.write(out.getvalue() + err.getvalue())
             raise
-        lines = [_BOX.sub("", ln) for ln in (err.getvalue() + out.getvalue()).splitlines()]
-        lines = [ln for ln in lines if ln and not ln.lower().startswith(("usage", "for full helptext"))]
-        msg = next((ln for ln in lines if "rror" in ln or "nrecognized" in ln or "issing" in ln), lines[0] if lines else "bad arguments")
+        msg = _error_line((err.getvalue() + out.getvalue()).splitlines())
         raise _UsageError(f"{msg} (see {prog} --help)") from None
+
+
+def _error_line(lines: list[str]) -> str:
+    """The message of tyro's error box: its title, then the text between the title and the next rule.
+
+    The title alone ("Value error", "Invalid choice") says too little; the text under it names the
+    option and the bad value, or carries the message of a ValueError raised by a config's checks.
+    """
+    texts = [_BOX.sub("", ln) for ln in lines]
+    texts = [t for t in texts if not t.lower().startswith(("usage", "for full helptext"))]
+    blocks: list[list[str]] = [[]]
+    for text in texts:
+        if not text or set(text) == {"-"}:  # a rule or a blank line ends a block
+            if blocks[-1]:
+                blocks.append([])
+        else:
+            blocks[-1].append(text)
+    blocks = [b for b in blocks if b]
+    if not blocks:
+        return "bad arguments"
+    title, body = blocks[0][0], blocks[0][1:] or (blocks[1] if len(blocks) > 1 else [])
+    return " ".join(body) if body else title
 
 
 class _UsageError(Exception):

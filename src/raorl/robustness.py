@@ -51,7 +51,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from functools import partial
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import gymnasium as gym
 import jax
@@ -63,14 +63,8 @@ from tqdm import tqdm
 
 from raorl.checkpoint import atomic_write_bytes
 from raorl.evaluation import make_env, normalized_score, run_episodes
+from raorl.robustness_grid import ATTACKS, DEFAULT_EPS, DEFAULT_RATIOS, DYNAMICS, ORDERS, RobustnessGrid
 
-ATTACKS: tuple[str, ...] = ("random", "min_q", "action_diff")
-DYNAMICS: tuple[str, ...] = ("mass", "friction", "gravity", "mass_friction")
-ORDERS: tuple[str, ...] = ("first", "zero")
-DEFAULT_EPS: tuple[float, ...] = (0.0, 0.025, 0.05, 0.075, 0.1)
-"""The attack radii of the paper's Table 2 (right), in units of the dataset's state std."""
-DEFAULT_RATIOS: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
-"""RAPPO's range of mass / friction / gravity ratios."""
 ZERO_ORDER_SAMPLES = 50
 """Random candidates of a zero-order attack (RORL's ``num_samples``); the clean state is added."""
 
@@ -774,27 +768,11 @@ def plot_mass_friction_heatmap(results: Iterable[RobustnessRecord | str | Path],
 
 
 @dataclass(frozen=True)
-class RobustnessArgs:
+class RobustnessArgs(RobustnessGrid):
     """Evaluate trained runs under observation attacks or changed dynamics; write results and plots."""
 
     runs: tyro.conf.Positional[tuple[Path, ...]]
     """One or more run directories written by `raorl train`."""
-    attack: Literal["none", "random", "min_q", "action_diff"] | None = None
-    """Observation attack (an L-inf ball of eps x the dataset's state std)."""
-    eps: tuple[float, ...] = (0.0, 0.025, 0.05, 0.075, 0.1)
-    """Attack radii (Table 2 right of the paper)."""
-    attack_steps: int = 10
-    """Signed-gradient steps of the first-order attacks."""
-    attack_order: Literal["first", "zero"] = "first"
-    """first: projected gradient steps; zero: best of 50 random samples (RORL)."""
-    dynamics: Literal["mass", "friction", "gravity", "mass_friction"] | None = None
-    """Scale body masses, friction coefficients or gravity."""
-    ratios: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
-    """Scale factors of the changed dynamics."""
-    episodes: int = 10
-    """Episodes per point."""
-    seed: int = 0
-    """Seed of the first evaluation episode."""
     out: Path = Path("results/robustness")
     """Directory for results (JSON, CSV) and plots; a rerun computes only missing points."""
     workers: int = 1
@@ -807,13 +785,9 @@ def run_robustness_cli(args: RobustnessArgs) -> Iterator[str]:
     The plot covers every point in the output directory, so sweeps of several invocations (e.g.
     a RAORL run and a ReBRAC run evaluated one after the other) end up in one figure.
     """
-    attack = None if args.attack in (None, "none") else args.attack
     agents = [agent for run_dir in args.runs for agent in load_agents(run_dir)]
-    records = evaluate_robustness(
-        agents, attack=attack, eps=args.eps if attack else None, dynamics=args.dynamics,
-        ratios=args.ratios if args.dynamics else None, episodes=args.episodes, seed=args.seed, out_dir=args.out,
-        workers=args.workers, attack_steps=args.attack_steps, attack_order=args.attack_order, loader=load_agent,
-    )
+    records = evaluate_robustness(agents, **args.evaluate_kwargs(), out_dir=args.out, workers=args.workers,
+                                  loader=load_agent)
     out = Path(args.out)
     for run_records in _group(records, lambda r: r.run_dir).values():
         n_seeds = len({r.seed for r in run_records})

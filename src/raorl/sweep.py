@@ -51,6 +51,7 @@ import tyro
 import yaml
 
 from raorl.checkpoint import atomic_write_bytes
+from raorl.robustness_grid import RobustnessGrid
 
 if TYPE_CHECKING:
     from raorl.train import TrainConfig
@@ -113,7 +114,7 @@ class GridSpec:
 
 
 @dataclass(frozen=True)
-class RobustnessSpec:
+class RobustnessSpec(RobustnessGrid):
     """One robustness sweep (raorl.robustness.evaluate_robustness) run on matching trials after training.
 
     Give exactly one of `attack` (swept over `eps`) or `dynamics` (swept over `ratios`).
@@ -127,41 +128,11 @@ class RobustnessSpec:
     """Base algorithms whose trials are evaluated."""
     adversary: tuple[bool, ...] = (False, True)
     """Evaluate the trials with the adversary (true), without (false), or both."""
-    attack: Literal["random", "min_q", "action_diff"] | None = None
-    """Observation attack (an L-inf ball of eps x the dataset's state std)."""
-    eps: tuple[float, ...] = (0.0, 0.025, 0.05, 0.075, 0.1)
-    """Attack radii (the paper's Table 2 right)."""
-    attack_steps: int = 10
-    """Signed-gradient steps of a first-order attack."""
-    attack_order: Literal["first", "zero"] = "first"
-    """first: projected gradient steps; zero: best of 50 random samples (RORL)."""
-    dynamics: Literal["mass", "friction", "gravity", "mass_friction"] | None = None
-    """Changed simulator parameter."""
-    ratios: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
-    """Scale factors of the changed dynamics."""
-    episodes: int = 10
-    """Episodes per point and seed."""
-    seed: int = 0
-    """Seed of the first evaluation episode."""
-    max_episode_steps: int | None = None
-    """Episode length cap; null = the task's own time limit (1000 steps)."""
 
     def __post_init__(self) -> None:
-        if (self.attack is None) == (self.dynamics is None):
-            raise ValueError("give exactly one of attack or dynamics")
+        super().__post_init__()
         if not self.datasets or not self.algorithms or not self.adversary:
             raise ValueError("datasets, algorithms and adversary must each list at least one value")
-        if self.episodes < 1 or self.attack_steps < 1:
-            raise ValueError(f"episodes and attack_steps must be >= 1, got {self.episodes} and {self.attack_steps}")
-
-    def evaluate_kwargs(self) -> dict[str, Any]:
-        """Keyword arguments of raorl.robustness.evaluate_robustness for this sweep."""
-        if self.attack is not None:
-            sweep: dict[str, Any] = {"attack": self.attack, "eps": list(self.eps),
-                                     "attack_steps": self.attack_steps, "attack_order": self.attack_order}
-        else:
-            sweep = {"dynamics": self.dynamics, "ratios": list(self.ratios)}
-        return {**sweep, "episodes": self.episodes, "seed": self.seed, "max_episode_steps": self.max_episode_steps}
 
     @property
     def key(self) -> str:

@@ -27,7 +27,6 @@ from functools import partial
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import flax
 import gymnasium as gym
 import jax
 import jax.numpy as jnp
