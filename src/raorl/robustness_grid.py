@@ -44,7 +44,7 @@ class RobustnessGrid:
     seed: int = 0
     """Seed of the first evaluation episode."""
     max_episode_steps: int | None = None
-    """Episode length cap; None = the task's own time limit (1000 steps)."""
+    """Episode length cap; None (YAML: null) = the task's own time limit (1000 steps)."""
 
     def __post_init__(self) -> None:
         if (self.attack is None) == (self.dynamics is None):
