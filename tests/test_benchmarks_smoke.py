@@ -1,8 +1,12 @@
-"""benchmarks/throughput.py must keep running against the current train loop (no timing is checked here)."""
+"""benchmarks/throughput.py and benchmarks/paper_budget.sh must keep running against the current train loop
+(no timing is checked here)."""
 
 from __future__ import annotations
 
 import importlib.util
+import json
+import os
+import subprocess
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -51,3 +55,29 @@ def test_quick_config_shrinks_the_run_and_bad_sizes_are_rejected(throughput: Mod
     assert (quick.repeats, quick.updates, quick.batch_sizes, quick.threads) == (2, 6, (256,), ("all",))
     with pytest.raises(ValueError, match="--updates"):
         throughput.BenchConfig(updates=0).effective()
+
+
+def test_paper_budget_script_runs_end_to_end_on_a_tiny_budget(hopper_hdf5: Path, tmp_path: Path) -> None:
+    """benchmarks/paper_budget.sh (the paper's budget, meant for a GPU) with its budget shrunk by STEPS and
+    EVAL_EVERY and RAORL_ALLOW_CPU=1: both trials (RAORL and ReBRAC, 4 vmapped seeds) finish and the report
+    is written; a rerun skips them."""
+    script = SCRIPT.parent / "paper_budget.sh"
+    out = tmp_path / "pb"
+    env = {**os.environ, "STEPS": "10", "EVAL_EVERY": "10", "RAORL_ALLOW_CPU": "1", "PYTHON": sys.executable}
+    run = subprocess.run(["bash", str(script), str(hopper_hdf5), str(out)], env=env, capture_output=True, text=True,
+                         timeout=900)
+    assert run.returncode == 0, run.stderr[-2000:]
+    dones = sorted((out / "trials").glob("*/DONE"))
+    assert [d.parent.name.split("__")[2] for d in dones] == ["base", "raorl"]
+    for done in dones:
+        marker = json.loads(done.read_text())
+        assert marker["step"] == 10 and marker["seeds"] == [0, 1, 2, 3] and marker["train"]["batch_size"] == 1024
+    assert (out / "report" / "report.md").is_file()
+    again = subprocess.run(["bash", str(script), str(hopper_hdf5), str(out)], env=env, capture_output=True, text=True,
+                           timeout=900)
+    assert again.returncode == 0 and "2/2 trials done" in again.stdout
+    # without a GPU and without RAORL_ALLOW_CPU the script refuses, naming the way out
+    del env["RAORL_ALLOW_CPU"]
+    refused = subprocess.run(["bash", str(script), str(hopper_hdf5), str(tmp_path / "no")], env=env,
+                             capture_output=True, text=True, timeout=300)
+    assert refused.returncode == 1 and "RAORL_ALLOW_CPU=1" in refused.stderr
