@@ -63,7 +63,16 @@ from tqdm import tqdm
 
 from raorl.checkpoint import atomic_write_bytes
 from raorl.evaluation import make_env, normalized_score, run_episodes
-from raorl.robustness_grid import ATTACKS, DEFAULT_EPS, DEFAULT_RATIOS, DYNAMICS, ORDERS, RobustnessGrid
+from raorl.robustness_grid import (
+    ATTACKS,
+    DEFAULT_EPS,
+    DEFAULT_RATIOS,
+    DYNAMICS,
+    ORDERS,
+    RobustnessGrid,
+    check_magnitudes,
+    check_one_perturbation,
+)
 
 ZERO_ORDER_SAMPLES = 50
 """Random candidates of a zero-order attack (RORL's ``num_samples``); the clean state is added."""
@@ -449,16 +458,6 @@ def make_perturbed_env(env_id: str, condition: Condition | None = None, max_epis
 # --------------------------------------------------------------------------- evaluation
 
 
-def _check_magnitudes(values: Sequence[float], what: str, positive: bool) -> list[float]:
-    out = [float(v) for v in values]
-    if not out:
-        raise ValueError(f"{what}: need at least one value")
-    bad = [v for v in out if not math.isfinite(v) or v < 0 or (positive and v == 0)]
-    if bad:
-        raise ValueError(f"{what} must be finite and {'> 0' if positive else '>= 0'}, got {bad}")
-    return out
-
-
 def robustness_conditions(
     attack: str | None = None,
     eps: Sequence[float] | None = None,
@@ -471,8 +470,7 @@ def robustness_conditions(
 
     ``mass_friction`` is the full grid ``ratios x ratios`` (mass ratio, friction ratio).
     """
-    if (attack is None) == (dynamics is None):
-        raise ValueError("give exactly one of attack or dynamics")
+    check_one_perturbation(attack, dynamics)
     if attack is not None:
         if ratios is not None:
             raise ValueError("ratios go with dynamics, not with an attack (use eps)")
@@ -480,12 +478,12 @@ def robustness_conditions(
         order = None if attack == "random" else cfg.order
         steps = cfg.steps if order == "first" else None
         return [Condition(attack, eps=e, attack_order=order, attack_steps=steps)
-                for e in _check_magnitudes(DEFAULT_EPS if eps is None else eps, "eps", positive=False)]
+                for e in check_magnitudes(DEFAULT_EPS if eps is None else eps, "eps", positive=False)]
     if dynamics not in DYNAMICS:
         raise ValueError(f"unknown dynamics perturbation {dynamics!r}; known: {', '.join(DYNAMICS)}")
     if eps is not None:
         raise ValueError("eps goes with an attack, not with dynamics (use ratios)")
-    values = _check_magnitudes(DEFAULT_RATIOS if ratios is None else ratios, "ratios", positive=True)
+    values = check_magnitudes(DEFAULT_RATIOS if ratios is None else ratios, "ratios", positive=True)
     if dynamics == "mass_friction":
         return [Condition(dynamics, mass_ratio=m, friction_ratio=f) for m in values for f in values]
     return [Condition(dynamics, **{f"{dynamics}_ratio": r}) for r in values]

@@ -8,6 +8,8 @@ to validate a YAML.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
@@ -21,6 +23,23 @@ DEFAULT_EPS: tuple[float, ...] = (0.0, 0.025, 0.05, 0.075, 0.1)
 """Attack radii of the paper's Table 2 (right), in units of the dataset's per-dimension state std."""
 DEFAULT_RATIOS: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 """Scale factors of the changed dynamics (the paper's Figure 2 spans 0.5-1.5)."""
+
+
+def check_one_perturbation(attack: str | None, dynamics: str | None) -> None:
+    """A sweep varies an observation attack or the dynamics, never both or neither."""
+    if (attack is None) == (dynamics is None):
+        raise ValueError("give exactly one of attack or dynamics")
+
+
+def check_magnitudes(values: Sequence[float], what: str, positive: bool) -> list[float]:
+    """The radii (``positive=False``: >= 0) or ratios (> 0) of a sweep as floats; at least one, all finite."""
+    out = [float(v) for v in values]
+    if not out:
+        raise ValueError(f"{what}: need at least one value")
+    bad = [v for v in out if not math.isfinite(v) or v < 0 or (positive and v == 0)]
+    if bad:
+        raise ValueError(f"{what} must be finite and {'> 0' if positive else '>= 0'}, got {bad}")
+    return out
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -47,8 +66,11 @@ class RobustnessGrid:
     """Episode length cap; None (YAML: null) = the task's own time limit (1000 steps)."""
 
     def __post_init__(self) -> None:
-        if (self.attack is None) == (self.dynamics is None):
-            raise ValueError("give exactly one of attack or dynamics")
+        check_one_perturbation(self.attack, self.dynamics)
+        if self.attack is not None:
+            check_magnitudes(self.eps, "eps", positive=False)
+        else:
+            check_magnitudes(self.ratios, "ratios", positive=True)
         if self.episodes < 1 or self.attack_steps < 1:
             raise ValueError(f"episodes and attack_steps must be >= 1, got {self.episodes} and {self.attack_steps}")
 
