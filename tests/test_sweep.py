@@ -189,7 +189,7 @@ def test_spec_loader_rejects_bad_yaml(tmp_path: Path, body: str, message: str) -
 
 
 def test_missing_spec_lists_shipped_ones(tmp_path: Path) -> None:
-    with pytest.raises(FileNotFoundError, match=r"no such file \(shipped specs: cpu_protocol, tiny\)"):
+    with pytest.raises(FileNotFoundError, match=r"no such file \(shipped specs: cpu_protocol, .*tiny\)"):
         load_sweep_spec(tmp_path / "nope.yaml")
 
 
@@ -362,7 +362,7 @@ def test_interrupted_sweep_resumes_only_what_is_missing(tmp_path: Path, hopper_h
 
     assert [(s.state, s.step) for s in sweep_status([first, second], out)] == [("done", 200), ("partial", 100)]
     finished = _snapshot(trial_dir(out, first.name))
-    assert "DONE" in finished and "actor_seed0.safetensors" in finished
+    assert "DONE" in finished and "agent_seed0.safetensors" in finished
     assert "robustness/results.json" in finished  # evaluated after training, before the next trial
 
     lines: list[str] = []

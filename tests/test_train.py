@@ -11,7 +11,7 @@ import pytest
 
 from raorl import train as train_mod
 from raorl.cli import main
-from raorl.train import TrainConfig, TrainingDiverged, load_run, train
+from raorl.train import TrainConfig, TrainingDiverged, load_checkpoint, load_run, train
 
 # tiny networks keep compile and update time to seconds
 TINY = ("hidden_dims=[32,32]",)
@@ -33,7 +33,7 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
     assert [(r["step"], r["seed"]) for r in rows] == [(20, 0), (20, 1), (40, 0), (40, 1)]
     assert all(np.isfinite(r["score_mean"]) for r in rows)
-    for name in ("config.json", "learning_curve.png", "actor_seed0.safetensors", "actor_seed1.safetensors"):
+    for name in ("config.json", "learning_curve.png", "agent_seed0.safetensors", "agent_seed1.safetensors"):
         assert (out / name).exists(), name
     assert any((out / "tb").iterdir())
     cfg = json.loads((out / "config.json").read_text())
@@ -43,7 +43,7 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
 def test_seeds_differ_and_are_reproducible(hopper_hdf5: Path, tmp_path: Path) -> None:
     a = train(tiny_cfg(hopper_hdf5, tmp_path / "a", seeds=2, steps=20), progress=False)
     b = train(tiny_cfg(hopper_hdf5, tmp_path / "b", seeds=2, steps=20), progress=False)
-    sa, sb = load_run(a.run_dir).states, load_run(b.run_dir).states
+    sa, sb = load_checkpoint(a.run_dir)[0], load_checkpoint(b.run_dir)[0]
     leaves_a, leaves_b = jax.tree_util.tree_leaves(sa), jax.tree_util.tree_leaves(sb)
     assert all(np.array_equal(x, y) for x, y in zip(leaves_a, leaves_b))
     # the two seeds of one run are different networks
@@ -66,11 +66,11 @@ def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Pat
     with pytest.raises(KeyboardInterrupt):
         train(tiny_cfg(hopper_hdf5, tmp_path / "cut", algo=algo), progress=False)
     monkeypatch.setattr(train_mod, "save_state", real_save)
-    assert load_run(tmp_path / "cut").step == 20
+    assert load_checkpoint(tmp_path / "cut")[2] == 20
 
     resumed = train(tiny_cfg(hopper_hdf5, tmp_path / "cut", algo=algo, resume=True), progress=False)
     assert resumed.step == 40
-    s_full, s_res = load_run(full.run_dir).states, load_run(resumed.run_dir).states
+    s_full, s_res = load_checkpoint(full.run_dir)[0], load_checkpoint(resumed.run_dir)[0]
     for x, y in zip(jax.tree_util.tree_leaves(s_full), jax.tree_util.tree_leaves(s_res)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
     rows_full = (full.run_dir / "metrics.jsonl").read_text().splitlines()
@@ -102,7 +102,7 @@ def test_nan_guard_keeps_last_good_checkpoint(hopper_hdf5: Path, tmp_path: Path,
     out = tmp_path / "nan"
     with pytest.raises(TrainingDiverged, match="non-finite"):
         train(tiny_cfg(hopper_hdf5, out), progress=False)
-    assert load_run(out).step == 20
+    assert load_checkpoint(out)[2] == 20
 
 
 def test_eval_command(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

@@ -46,12 +46,12 @@ def save_params(path: str | Path, params: Mapping[str, Any], metadata: Mapping[s
         "/".join(k): np.array(v, dtype=np.float32, order="C")  # ascontiguousarray would make a scalar 1-d
         for k, v in flatten_dict(flax.serialization.to_state_dict(params)).items()
     }
-    data = _canonical_header(save(flat, metadata=dict(metadata or {})))
+    data = canonical_header(save(flat, metadata=dict(metadata or {})))
     atomic_write_bytes(path, data)
     return hashlib.sha256(data).hexdigest()
 
 
-def _canonical_header(data: bytes) -> bytes:
+def canonical_header(data: bytes) -> bytes:
     """The same file with its JSON header's keys sorted.
 
     safetensors writes the header from a Rust hash map, so the order of the metadata keys (and

@@ -180,10 +180,20 @@ def _cmd_report(args: Any) -> None:
         print(line)
 
 
+def _cmd_upgrade(args: Any) -> None:
+    from raorl.run_upgrade import find_old_runs, upgrade_run
+
+    runs = find_old_runs(args.runs)
+    for run in runs:
+        print(upgrade_run(run, args.weights_dtype, args.critic))
+    print(f"{len(runs)} run(s) upgraded")
+
+
 def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
     from raorl.data.behaviour import SACConfig
     from raorl.report import ReportArgs
     from raorl.robustness import RobustnessArgs
+    from raorl.run_upgrade import UpgradeArgs
     from raorl.sweep import SweepArgs
     from raorl.train import TrainConfig
 
@@ -194,6 +204,7 @@ def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
         "robustness": (RobustnessArgs, _cmd_robustness),
         "sweep": (SweepArgs, _cmd_sweep),
         "report": (ReportArgs, _cmd_report),
+        "upgrade": (UpgradeArgs, _cmd_upgrade),
         "data info": (DataInfoArgs, _cmd_data_info),
         "data list": (DataListArgs, _cmd_data_list),
         "data build": (DataBuildArgs, _cmd_data_build),
@@ -214,6 +225,7 @@ commands:
   robustness        evaluate runs under observation attacks or changed dynamics
   sweep             run a grid of trials from a YAML spec on Ray Tune (resumable)
   report            the paper's tables and figures from result files
+  upgrade           convert run directories of the old layout to self-contained agent files
   data info         statistics of a dataset
   data list         known datasets and whether they are present
   data build        build a raorl/<task>/<level>-v0 dataset locally

@@ -98,8 +98,9 @@ class Agent:
     """Training seed this agent is."""
     act: Callable[[jax.Array], jax.Array]
     """Raw observations (B, obs_dim) -> deterministic actions (B, act_dim); jax-traceable, differentiable."""
-    q: Callable[[jax.Array, jax.Array], jax.Array]
-    """(raw observations (B, obs_dim), actions (B, act_dim)) -> min over the critic ensemble (B,); differentiable."""
+    q: Callable[[jax.Array, jax.Array], jax.Array] | None
+    """(raw observations (B, obs_dim), actions (B, act_dim)) -> min over the critic ensemble (B,); differentiable.
+    None when the run did not commit its critic: then the min_q attack is refused."""
     env_id: str
     """Gymnasium id of the task the agent is evaluated in."""
     ref_min: float
@@ -132,7 +133,8 @@ def load_agents(run_dir: str | Path) -> list[Agent]:
         state = run.state(k)
         agents.append(Agent(
             name=Path(run_dir).name, algo=config["train"]["algo"], seed=seed,
-            act=partial(run.algo.act, state, cfg=run.acfg), q=partial(run.algo.q_value, state, cfg=run.acfg),
+            act=partial(run.algo.act, state, cfg=run.acfg),
+            q=partial(run.algo.q_value, state, cfg=run.acfg) if run.has_critic else None,
             env_id=config["env_id"], ref_min=config["ref_min_score"], ref_max=config["ref_max_score"],
             obs_std=obs_std, run_dir=str(run_dir),
         ))
@@ -391,6 +393,9 @@ class ObservationAttack:
         obs_std = np.asarray(agent.obs_std, dtype=np.float32)
         if obs_std.ndim != 1 or not np.all(np.isfinite(obs_std)) or np.any(obs_std < 0):
             raise ValueError(f"{agent.run_dir}: field obs_std must be a finite non-negative (obs_dim,) vector")
+        if cfg.kind == "min_q" and agent.q is None:
+            raise ValueError(f"{agent.run_dir}: the min_q attack needs the agent's critic, but the run's agent files "
+                             f"hold only the actor (trained with save_critic=False)")
         self._agent = agent
         self._cfg = cfg
         self._radius = jnp.asarray(np.float32(eps) * obs_std)

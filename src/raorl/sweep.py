@@ -168,6 +168,9 @@ class SweepSpec:
     """Algorithm overrides key=value applied to every trial."""
     robustness: tuple[RobustnessSpec, ...] = ()
     """Robustness sweeps to run on matching trials once they are trained."""
+    save_critics: Literal["attacked", "all"] = "attacked"
+    """Which trials commit their critic beside the actor: only those a min_q robustness entry covers
+    (the attack needs it; a critic is twice an actor's size), or all."""
 
     def __post_init__(self) -> None:
         if not self.grids:
@@ -326,6 +329,8 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                                 set=tuple(spec.set) + tuple(grid.set))
                             robust = tuple(r for r in spec.robustness if dataset in r.datasets
                                            and algo in r.algorithms and adversary in r.adversary)
+                            attacked = any(r.attack == "min_q" for r in robust)
+                            cfg = dataclasses.replace(cfg, save_critic=spec.save_critics == "all" or attacked)
                             trials[name] = Trial(name, cfg, robust)
     return list(trials.values())
 
@@ -473,7 +478,8 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
         marker = read_done(run_dir)
         wanted = _train_record(trial.train)
         if marker is not None:
-            changed = [k for k in wanted if marker["train"].get(k) != wanted[k]]
+            # a field added to TrainConfig after the trial was trained is absent from its marker: not a change
+            changed = [k for k in wanted if k in marker["train"] and marker["train"][k] != wanted[k]]
             if changed:
                 raise ValueError(f"{done_path}: field train.{changed[0]} is {marker['train'].get(changed[0])!r} but "
                                  f"the spec says {wanted[changed[0]]!r}; use another output directory")
@@ -660,7 +666,7 @@ class SweepArgs:
     """Run a grid of training (and robustness) trials from a YAML spec on Ray Tune; rerun to resume."""
 
     config: tyro.conf.Positional[str]
-    """Sweep spec: a YAML file, or the name of a shipped one (cpu_protocol, tiny)."""
+    """Sweep spec: a YAML file, or the name of one shipped in configs/sweeps/ (e.g. cpu_protocol)."""
     out: Path | None = None
     """Output directory; default runs/sweeps/<spec name>."""
     address: str | None = None

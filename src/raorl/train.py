@@ -23,11 +23,13 @@ import gymnasium as gym
 import jax
 import jax.numpy as jnp
 import numpy as np
+from flax.traverse_util import flatten_dict
 
 from raorl import algos
-from raorl.checkpoint import load_state, save_params, save_state
+from raorl.checkpoint import load_state, save_state
 from raorl.data import Batch, TransitionDataset, load
 from raorl.evaluation import normalized_score, run_episodes
+from raorl.run_files import AgentWeights, WeightsDtype, agent_path, as_stored, load_agent, save_agent
 
 STATE_FILE = "state.msgpack"
 
@@ -67,6 +69,10 @@ class TrainConfig:
     """Continue the run in --out from its last checkpoint."""
     set: tuple[str, ...] = ()
     """Further algorithm overrides as key=value (e.g. actor_bc=0.01 pgd_steps=5)."""
+    weights_dtype: WeightsDtype = "float16"
+    """Precision of the committed agent files; every evaluation scores the weights as stored."""
+    save_critic: bool = True
+    """Commit the critic beside the actor (the min-Q attack needs it; it is twice the actor's size)."""
 
 
 @dataclass
@@ -242,6 +248,34 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
+def run_record(cfg: TrainConfig, acfg: Any, ds: TransitionDataset) -> dict[str, Any]:
+    """config.json: everything a later eval, export or attack needs, without the dataset or configs/.
+
+    ``algo`` is the resolved algorithm config (what :func:`load_run` rebuilds from); the raw-unit
+    state statistics let the attacks scale their ball without reloading the dataset.
+    """
+    train_record = {k: v for k, v in _jsonable(cfg).items() if k not in ("out", "resume")}
+    return {"train": train_record, "algo": _jsonable(acfg), "dataset": ds.name, "env_id": ds.env_id,
+            "ref_min_score": ds.ref_min_score, "ref_max_score": ds.ref_max_score,
+            "obs_dim": int(ds.observations.shape[1]), "act_dim": int(ds.actions.shape[1]),
+            "obs_mean": ds.stats.obs_mean.tolist(), "obs_std": ds.stats.obs_std.tolist(),
+            "state_diff": ds.stats.state_diff.tolist(), "versions": _versions()}
+
+
+def stored_states(states: Any, dtype: WeightsDtype) -> Any:
+    """The states with actor and critic rounded as the agent files store them (see raorl.run_files)."""
+    return states.replace(actor=as_stored(states.actor, dtype), critic=as_stored(states.critic, dtype))
+
+
+def save_agents(run_dir: Path, states: Any, cfg: TrainConfig) -> None:
+    """One agent file per seed: actor, critic (if ``cfg.save_critic``) and observation transform."""
+    for k in range(cfg.seeds):
+        s = slice_seed(states, k)
+        save_agent(agent_path(run_dir, cfg.seed + k), AgentWeights(
+            actor=s.actor, critic=s.critic if cfg.save_critic else None, obs_mean=np.asarray(s.obs_mean),
+            obs_std=np.asarray(s.obs_std), dtype=cfg.weights_dtype))
+
+
 def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainResult:
     """Run (or resume) training; see the module docstring for the structure."""
     from tqdm.auto import tqdm
@@ -270,8 +304,9 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     history: list[dict[str, Any]] = []
     if cfg.resume:
         saved = json.loads((run_dir / "config.json").read_text())["train"]
-        for key in ("dataset", "algo", "adversary", "alpha", "eps", "seeds", "seed", "batch_size", "eval_every", "set"):
-            if _jsonable(getattr(cfg, key)) != saved[key]:
+        for key in ("dataset", "algo", "adversary", "alpha", "eps", "seeds", "seed", "batch_size", "eval_every", "set",
+                    "weights_dtype"):
+            if _jsonable(getattr(cfg, key)) != saved.get(key, _jsonable(getattr(TrainConfig, key))):
                 raise ValueError(f"--resume: {key} differs from the saved run ({saved[key]!r})")
         states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))
         step = int(saved_step)
@@ -279,13 +314,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         _write_jsonl(run_dir / "metrics.jsonl", history)
         log(f"resuming {run_dir} at step {step}")
     else:
-        config = {"train": _jsonable(cfg), "algo": _jsonable(acfg), "dataset": ds.name, "env_id": ds.env_id,
-                  "ref_min_score": ds.ref_min_score, "ref_max_score": ds.ref_max_score,
-                  "obs_dim": int(ds.observations.shape[1]), "act_dim": int(ds.actions.shape[1]),
-                  # raw-unit statistics, so robustness attacks need not reload the dataset
-                  "obs_std": ds.stats.obs_std.tolist(), "state_diff": ds.stats.state_diff.tolist(),
-                  "versions": _versions()}
-        (run_dir / "config.json").write_text(json.dumps(config, indent=1))
+        (run_dir / "config.json").write_text(json.dumps(run_record(cfg, acfg, ds), indent=1))
 
     from tensorboardX import SummaryWriter
 
@@ -306,7 +335,9 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                     f"non-finite {', '.join(bad)} between steps {step} and {step + n}; "
                     f"the last good checkpoint (step {step}) is in {ckpt_dir}")
             states, keys, step = new_states, new_keys, step + n
-            means, stds = evaluate_states(cfg.algo, acfg, states, cfg.seeds, ds.env_id, cfg.eval_episodes,
+            # scored as the agent files will store them, so the committed files reproduce these numbers
+            means, stds = evaluate_states(cfg.algo, acfg, stored_states(states, cfg.weights_dtype), cfg.seeds,
+                                          ds.env_id, cfg.eval_episodes,
                                           eval_seed=cfg.seed * 1_000_003 + step, ref=ref)
             scores = means
             rows = []
@@ -327,8 +358,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     finally:
         bar.close()
         writer.close()
-    for k in range(cfg.seeds):
-        save_params(run_dir / f"actor_seed{cfg.seed + k}.safetensors", algo.actor_params(slice_seed(states, k)))
+    save_agents(run_dir, states, cfg)
     plot_learning_curve(history, run_dir / "learning_curve.png", title=f"{cfg.algo}{' + RAORL' if cfg.adversary else ''} on {ds.name}")
     return TrainResult(run_dir=run_dir, step=step, scores=np.asarray(scores), history=history)
 
@@ -376,14 +406,17 @@ def plot_learning_curve(history: list[dict[str, Any]], path: Path, title: str = 
 
 @dataclass
 class TrainedRun:
-    """A finished or checkpointed run, loaded for evaluation, robustness or export."""
+    """A run loaded from its committed files, for evaluation, robustness or export."""
 
     run_dir: Path
     config: dict[str, Any]
     algo: ModuleType
     acfg: Any
     states: Any
+    """Every seed's agent state (leading seed axis); only actor, critic and obs_mean/obs_std are real."""
     step: int
+    has_critic: bool
+    """Whether the agent files hold the critic (the min-Q attack needs it)."""
 
     @property
     def seeds(self) -> list[int]:
@@ -394,28 +427,79 @@ class TrainedRun:
         return slice_seed(self.states, k)
 
 
-def load_run(run_dir: str | Path) -> TrainedRun:
-    """Rebuild the algorithm config and the checkpointed states of every seed from a run directory."""
-    run_dir = Path(run_dir)
-    cfg_path, ckpt = run_dir / "config.json", run_dir / "checkpoint" / STATE_FILE
-    for p in (cfg_path, ckpt):
-        if not p.exists():
-            raise FileNotFoundError(f"{run_dir} is not a raorl run directory: {p.name} is missing")
-    config = json.loads(cfg_path.read_text())
-    t = config["train"]
-    train_cfg = TrainConfig(**{**t, "out": None, "set": tuple(t["set"])})
-    algo = algos.ALGOS[train_cfg.algo]
-    acfg = algo_config(train_cfg, config["dataset"])
-    obs_dim, act_dim = config["obs_dim"], config["act_dim"]
-    n = train_cfg.seeds
+def read_run_config(run_dir: str | Path) -> tuple[dict[str, Any], ModuleType, Any]:
+    """(config.json, algorithm module, its Config as the run resolved it): never today's configs/."""
+    path = Path(run_dir) / "config.json"
+    if not path.exists():
+        raise FileNotFoundError(f"{run_dir} is not a raorl run directory: config.json is missing")
+    try:
+        config = json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{path}: not JSON ({err.msg})") from err
+    for key in ("train", "algo", "obs_dim", "act_dim", "env_id"):
+        if key not in config:
+            raise ValueError(f"{path}: field {key!r} is missing")
+    name = config["train"].get("algo")
+    if name not in algos.ALGOS:
+        raise ValueError(f"{path}: field train.algo is {name!r}; known: {', '.join(algos.ALGOS)}")
+    return config, algos.ALGOS[name], algos.config_from_record(name, config["algo"], where=f"{path} algo")
+
+
+def _template(algo: ModuleType, acfg: Any, obs_dim: int, act_dim: int, n: int) -> Any:
     zeros = np.zeros(obs_dim, np.float32)
     keys = jax.vmap(jax.random.PRNGKey)(jnp.arange(n))
-    template = jax.eval_shape(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, zeros, zeros + 1, zeros,
-                                                           (zeros, zeros))), keys)
-    template = jax.tree_util.tree_map(lambda s: np.zeros(s.shape, s.dtype), template)
-    states, _, step = load_state(ckpt, (template, keys, np.int64(0)))
-    step = int(step)
-    return TrainedRun(run_dir, config, algo, acfg, states, step)
+    shapes = jax.eval_shape(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, zeros, zeros + 1, zeros,
+                                                         (zeros, zeros))), keys)
+    return jax.tree_util.tree_map(lambda s: np.zeros(s.shape, s.dtype), shapes), keys
+
+
+def load_run(run_dir: str | Path) -> TrainedRun:
+    """A run from its config.json and agent files alone (the git-ignored training state is not read)."""
+    run_dir = Path(run_dir)
+    config, algo, acfg = read_run_config(run_dir)
+    t = config["train"]
+    seeds = list(range(t["seed"], t["seed"] + t["seeds"]))
+    template, _ = _template(algo, acfg, config["obs_dim"], config["act_dim"], len(seeds))
+    per_seed, has_critic = [], True
+    for k, seed in enumerate(seeds):
+        path = agent_path(run_dir, seed)
+        if not path.exists():
+            raise FileNotFoundError(f"{path}: no such agent file (the run has not finished; `raorl train --resume` "
+                                    f"continues it)")
+        w = load_agent(path)
+        base = slice_seed(template, k)
+        _check_shapes(path, "actor", w.actor, base.actor)
+        critic = base.critic
+        if w.critic is None:
+            has_critic = False
+        else:
+            _check_shapes(path, "critic", w.critic, base.critic)
+            critic = w.critic
+        per_seed.append(base.replace(actor=w.actor, critic=critic, obs_mean=w.obs_mean, obs_std=w.obs_std))
+    states = jax.tree_util.tree_map(lambda *xs: np.stack(xs), *per_seed)
+    metrics = _read_jsonl(run_dir / "metrics.jsonl")
+    step = max((int(r["step"]) for r in metrics), default=int(t["steps"]))
+    return TrainedRun(run_dir, config, algo, acfg, states, step, has_critic)
+
+
+def _check_shapes(path: Path, name: str, got: Any, want: Any) -> None:
+    g, w = ({"/".join(k): np.shape(v) for k, v in flatten_dict(t).items()} for t in (got, want))
+    if g != w:
+        bad = sorted(set(g) ^ set(w)) or [k for k in w if g[k] != w[k]]
+        raise ValueError(f"{path}: field {name}/{bad[0]} does not match the network config.json describes "
+                         f"(shape {g.get(bad[0])}, expected {w.get(bad[0])})")
+
+
+def load_checkpoint(run_dir: str | Path) -> tuple[Any, jax.Array, int]:
+    """The full training state of a run (states, sampling keys, step) from checkpoint/, for resuming."""
+    run_dir = Path(run_dir)
+    config, algo, acfg = read_run_config(run_dir)
+    ckpt = run_dir / "checkpoint" / STATE_FILE
+    if not ckpt.exists():
+        raise FileNotFoundError(f"{ckpt}: no training state (only a run that has not been cleaned has one)")
+    template, keys = _template(algo, acfg, config["obs_dim"], config["act_dim"], config["train"]["seeds"])
+    states, keys, step = load_state(ckpt, (template, keys, np.int64(0)))
+    return states, keys, int(step)
 
 
 def evaluate_run(run_dir: str | Path, episodes: int = 10, seed: int = 12345) -> dict[str, Any]:

@@ -103,6 +103,22 @@ def get_config(algo: str, dataset_id: str, **overrides: Any) -> Any:
     return validate(_apply(cfg, overrides, where="override"), where="override")
 
 
+def config_from_record(algo: str, record: Mapping[str, Any], where: str) -> Any:
+    """The Config a run saved (the ``algo`` block of its config.json), checked like configs/ values.
+
+    Fields the record lacks take today's defaults (records written before a field existed)."""
+    if algo not in ALGOS:
+        raise ValueError(f"algo={algo!r} ({where}): unknown algorithm; choose one of {', '.join(ALGOS)}")
+    if not isinstance(record, Mapping):
+        raise ValueError(f"{where}: expected a mapping of config fields, got {type(record).__name__}")
+    values = dict(record)
+    adv = values.pop("adversary", None) or {}
+    if not isinstance(adv, Mapping):
+        raise ValueError(f"{where}: field adversary must be a mapping of adversary fields")
+    flat = {**values, **{k: v for k, v in adv.items() if k != "enabled"}, "adversary": adv.get("enabled", False)}
+    return validate(_apply(ALGOS[algo].Config(), flat, where=where), where=where)
+
+
 def validate(cfg: Any, where: str = "config") -> Any:
     """``cfg`` unchanged if every field is in range, else a one-line ValueError naming the field."""
     for name, value in _flat_items(cfg):
@@ -175,6 +191,9 @@ def _coerce(name: str, value: Any, hint: Any, where: str) -> Any:
     def bad(expected: str) -> ValueError:
         return ValueError(f"{name}={value!r} ({where}): expected {expected}")
 
+    if origin in (typing.Union, types.UnionType) and type(None) in args:
+        (inner,) = [a for a in args if a is not type(None)]
+        return None if value is None else _coerce(name, value, inner, where)
     if hint is bool:
         if not isinstance(value, bool):
             raise bad("true or false")

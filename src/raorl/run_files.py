@@ -1,0 +1,91 @@
+"""The committed weights of a run: one ``agent_seed<k>.safetensors`` per seed.
+
+A run directory is self-contained: ``config.json`` holds the resolved algorithm config and the
+dataset statistics, and each agent file holds what evaluation, export and the observation attacks
+need of one seed: the actor, the online critic ensemble (optional: the min-Q attack needs it, and
+it is twice the actor's size) and the observation transform (``obs/mean``, ``obs/std``) the
+networks were trained with. The training state in ``checkpoint/`` (optimiser moments, targets,
+PRNG keys) is only for resuming and is not committed.
+
+Weights are stored in float16 by default (half the size of float32). Every evaluation during
+training scores the weights *as stored* (:func:`as_stored`), so re-evaluating the committed file
+with the same evaluation seed reproduces the logged score exactly; the optimisation itself runs
+and resumes in float32. The observation transform is always float32.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import jax
+import numpy as np
+from flax.traverse_util import flatten_dict, unflatten_dict
+from safetensors import SafetensorError
+from safetensors.numpy import load_file, save
+
+from raorl.checkpoint import atomic_write_bytes, canonical_header
+
+WeightsDtype = Literal["float16", "float32"]
+FORMAT = "raorl-agent-1"
+"""Written into every agent file's metadata; readers reject other formats by name."""
+
+
+def agent_path(run_dir: str | Path, seed: int) -> Path:
+    return Path(run_dir) / f"agent_seed{seed}.safetensors"
+
+
+def as_stored(params: Any, dtype: WeightsDtype) -> Any:
+    """``params`` rounded through ``dtype`` and back to float32: the values an agent file holds."""
+    if dtype == "float32":
+        return params
+    return jax.tree_util.tree_map(lambda x: x.astype(dtype).astype(np.float32), params)
+
+
+@dataclass(frozen=True)
+class AgentWeights:
+    """One seed's committed networks (nested flax variable dicts of numpy arrays)."""
+
+    actor: dict[str, Any]
+    critic: dict[str, Any] | None
+    """None when the run did not commit its critic (``save_critic=False``)."""
+    obs_mean: np.ndarray
+    obs_std: np.ndarray
+    dtype: WeightsDtype
+
+
+def save_agent(path: str | Path, weights: AgentWeights) -> None:
+    """Write one seed's agent file (atomic; sorted header, so equal weights give equal bytes)."""
+    np_dtype = np.dtype(weights.dtype)
+    nets = {"actor": weights.actor} | ({} if weights.critic is None else {"critic": weights.critic})
+    flat = {"/".join(k): np.array(v, dtype=np_dtype, order="C") for k, v in flatten_dict(jax.device_get(nets)).items()}
+    flat["obs/mean"] = np.array(weights.obs_mean, np.float32)
+    flat["obs/std"] = np.array(weights.obs_std, np.float32)
+    meta = {"format": FORMAT, "dtype": weights.dtype, "critic": str(weights.critic is not None).lower()}
+    atomic_write_bytes(path, canonical_header(save(flat, metadata=meta)))
+
+
+def load_agent(path: str | Path) -> AgentWeights:
+    """Read an agent file; a missing, corrupt or foreign file is a one-line error naming it."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such agent file")
+    try:
+        flat = load_file(str(path))
+        with open(path, "rb") as f:
+            n = int.from_bytes(f.read(8), "little")
+            meta = json.loads(f.read(n)).get("__metadata__") or {}
+    except (SafetensorError, ValueError, OSError) as err:
+        raise ValueError(f"{path}: not a safetensors file ({err})") from err
+    if meta.get("format") != FORMAT:
+        raise ValueError(f"{path}: field __metadata__.format is {meta.get('format')!r}, expected {FORMAT!r}")
+    for key in ("obs/mean", "obs/std"):
+        if key not in flat:
+            raise ValueError(f"{path}: field {key!r} is missing")
+    nested = unflatten_dict({tuple(k.split("/")): v.astype(np.float32) for k, v in flat.items()})
+    if "actor" not in nested:
+        raise ValueError(f"{path}: field 'actor' is missing")
+    return AgentWeights(actor=nested["actor"], critic=nested.get("critic"), obs_mean=flat["obs/mean"],
+                        obs_std=flat["obs/std"], dtype=meta.get("dtype", "float32"))

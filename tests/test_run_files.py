@@ -1,0 +1,166 @@
+"""A run directory is self-contained: config.json and the agent files alone re-evaluate, export and attack it."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from raorl import algos
+from raorl.export import NumpyActor, export_run
+from raorl.robustness import evaluate_robustness, load_agents
+from raorl.run_files import AgentWeights, agent_path, as_stored, load_agent, save_agent
+from raorl.train import TrainConfig, evaluate_run, load_run, train
+
+TINY = ("hidden_dims=[32,32]",)
+
+
+def committed_copy(run_dir: Path, dest: Path) -> Path:
+    """What a fresh clone holds of a trial: every file except the git-ignored training state and logs."""
+    shutil.copytree(run_dir, dest, ignore=shutil.ignore_patterns("state.msgpack", "tb"))
+    assert not (dest / "checkpoint" / "state.msgpack").exists()
+    return dest
+
+
+@pytest.fixture(scope="module")
+def trained(hopper_hdf5: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("runs") / "run"
+    train(TrainConfig(dataset=str(hopper_hdf5), out=out, steps=20, eval_every=20, eval_episodes=2, batch_size=32,
+                      seeds=2, set=TINY), progress=False)
+    return out
+
+
+def test_reevaluating_committed_files_reproduces_the_logged_scores(trained: Path, tmp_path: Path) -> None:
+    clone = committed_copy(trained, tmp_path / "clone")
+    rows = [json.loads(line) for line in (clone / "metrics.jsonl").read_text().splitlines()]
+    last = [r for r in rows if r["step"] == 20]
+    # train evaluates step 20 of seed 0 with eval seed 0 * 1_000_003 + 20
+    res = evaluate_run(clone, episodes=2, seed=20)
+    assert res["step"] == 20 and res["seeds"] == [0, 1]
+    assert res["score_mean"] == [r["score_mean"] for r in last]
+
+
+def test_agent_files_are_half_precision_with_critic(trained: Path) -> None:
+    w = load_agent(agent_path(trained, 0))
+    assert w.dtype == "float16" and w.critic is not None
+    # the weights in the file are exactly representable in float16
+    kernel = w.actor["params"]["MLP_0"]["Dense_0"]["kernel"]
+    np.testing.assert_array_equal(kernel, kernel.astype(np.float16).astype(np.float32))
+
+
+def test_editing_configs_after_training_changes_nothing(trained: Path, tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    clone = committed_copy(trained, tmp_path / "clone")
+    before = load_run(clone)
+    # today's configs/ now say other networks and penalties for this dataset: the run must not care
+    monkeypatch.setattr(algos, "_family_values", lambda *a: ("edited.yaml", {"hidden_dims": [8], "actor_bc": 9.0}))
+    assert algos.get_config("rebrac", "hopper-random-tiny").hidden_dims == (8,)
+    after = load_run(clone)
+    assert after.acfg == before.acfg and after.acfg.hidden_dims == (32, 32)
+    (path,) = export_run(clone, "npz", tmp_path / "export")[:1]
+    obs = np.random.default_rng(0).normal(size=(8, 11)).astype(np.float32)
+    np.testing.assert_allclose(NumpyActor.load(path)(obs), np.asarray(after.algo.act(after.state(0), obs, after.acfg)),
+                               atol=1e-5)
+
+
+def test_committed_trial_is_attacked_again(trained: Path, tmp_path: Path) -> None:
+    clone = committed_copy(trained, tmp_path / "clone")
+    agents = load_agents(clone)
+    assert [a.seed for a in agents] == [0, 1] and agents[0].q is not None
+    records = evaluate_robustness(agents[:1], attack="min_q", eps=[0.05], attack_steps=2, episodes=1, seed=0,
+                                  max_episode_steps=20, out_dir=tmp_path / "robust", progress=False)
+    assert len(records) == 1 and np.isfinite(records[0].returns).all()
+
+
+def test_actor_only_run_refuses_the_critic_attack(hopper_hdf5: Path, tmp_path: Path) -> None:
+    out = tmp_path / "actor_only"
+    train(TrainConfig(dataset=str(hopper_hdf5), out=out, steps=10, eval_every=10, eval_episodes=1, batch_size=32,
+                      set=TINY, save_critic=False, weights_dtype="float32"), progress=False)
+    w = load_agent(agent_path(out, 0))
+    assert w.critic is None and w.dtype == "float32"
+    (agent,) = load_agents(out)
+    assert agent.q is None
+    with pytest.raises(ValueError, match="min_q attack needs the agent's critic"):
+        evaluate_robustness([agent], attack="min_q", eps=[0.05], episodes=1, seed=0, max_episode_steps=5,
+                            out_dir=tmp_path / "r", progress=False)
+    random = evaluate_robustness([agent], attack="random", eps=[0.05], episodes=1, seed=0, max_episode_steps=5,
+                                 out_dir=tmp_path / "r2", progress=False)
+    assert len(random) == 1
+
+
+def test_agent_file_round_trip_and_errors(tmp_path: Path) -> None:
+    rng = np.random.default_rng(0)
+    actor = {"params": {"Dense_0": {"kernel": rng.normal(size=(3, 4)).astype(np.float32)}}}
+    w = AgentWeights(actor=actor, critic=None, obs_mean=np.arange(3, dtype=np.float32),
+                     obs_std=np.ones(3, np.float32), dtype="float16")
+    path = tmp_path / "agent_seed0.safetensors"
+    save_agent(path, w)
+    back = load_agent(path)
+    np.testing.assert_array_equal(back.actor["params"]["Dense_0"]["kernel"], as_stored(actor, "float16")["params"]["Dense_0"]["kernel"])
+    np.testing.assert_array_equal(back.obs_mean, w.obs_mean)
+    assert back.critic is None
+    # equal weights give equal bytes (sorted header)
+    save_agent(tmp_path / "again.safetensors", w)
+    assert path.read_bytes() == (tmp_path / "again.safetensors").read_bytes()
+
+    path.write_bytes(b"not a safetensors file")
+    with pytest.raises(ValueError, match=str(path)):
+        load_agent(path)
+    with pytest.raises(FileNotFoundError, match="missing.safetensors"):
+        load_agent(tmp_path / "missing.safetensors")
+
+
+def test_wrong_network_in_agent_file_is_named(trained: Path, tmp_path: Path) -> None:
+    clone = committed_copy(trained, tmp_path / "clone")
+    cfg = json.loads((clone / "config.json").read_text())
+    cfg["algo"]["hidden_dims"] = [64, 64]
+    (clone / "config.json").write_text(json.dumps(cfg))
+    with pytest.raises(ValueError, match=r"agent_seed0.safetensors: field actor/.*does not match"):
+        load_run(clone)
+
+
+def test_config_json_has_no_machine_path(trained: Path) -> None:
+    cfg = json.loads((trained / "config.json").read_text())
+    assert "out" not in cfg["train"] and "resume" not in cfg["train"]
+    assert len(cfg["obs_mean"]) == cfg["obs_dim"] == len(cfg["obs_std"])
+
+
+def old_layout(run_dir: Path, dest: Path, keep_state: bool) -> Path:
+    """A copy of ``run_dir`` as raorl wrote runs before agent files: float32 actor files, no obs_mean, a machine path."""
+    from raorl.checkpoint import save_params
+    from raorl.train import load_checkpoint, slice_seed
+
+    shutil.copytree(run_dir, dest, ignore=None if keep_state else shutil.ignore_patterns("state.msgpack"))
+    states = load_checkpoint(run_dir)[0]
+    cfg = json.loads((dest / "config.json").read_text())
+    for k, seed in enumerate(range(cfg["train"]["seed"], cfg["train"]["seed"] + cfg["train"]["seeds"])):
+        agent_path(dest, seed).unlink()
+        save_params(dest / f"actor_seed{seed}.safetensors", slice_seed(states, k).actor)
+    del cfg["obs_mean"]
+    cfg["train"] |= {"out": "/home/someone/runs/x", "resume": False}
+    (dest / "config.json").write_text(json.dumps(cfg))
+    return dest
+
+
+@pytest.mark.parametrize("keep_state", [False, True])
+def test_upgrade_of_an_old_run_reproduces_its_scores(hopper_hdf5: Path, tmp_path: Path, keep_state: bool) -> None:
+    from raorl.cli import main
+
+    run = train(TrainConfig(dataset=str(hopper_hdf5), algo="td3bc", out=tmp_path / "new", steps=10, eval_every=10,
+                            eval_episodes=2, batch_size=32, set=TINY, weights_dtype="float32"), progress=False).run_dir
+    old = old_layout(run, tmp_path / "folder" / "old", keep_state)
+    with pytest.raises(FileNotFoundError, match="agent_seed0.safetensors"):
+        load_run(old)
+    assert main(["upgrade", str(tmp_path / "folder")]) == 0
+    assert not (old / "actor_seed0.safetensors").exists()
+    cfg = json.loads((old / "config.json").read_text())
+    assert "out" not in cfg["train"] and cfg["upgraded"]["critic"] is keep_state
+    # td3bc normalises states: the upgraded transform is the dataset's, so the scores are the logged ones
+    logged = json.loads((old / "metrics.jsonl").read_text().splitlines()[-1])["score_mean"]
+    assert evaluate_run(old, episodes=2, seed=10)["score_mean"] == [logged]
+    assert (load_agent(agent_path(old, 0)).critic is not None) is keep_state
+    # a second pass finds nothing left to do
+    assert main(["upgrade", str(tmp_path / "folder")]) == 0
