@@ -133,7 +133,7 @@ def test_unrolled_delayed_actor_equals_step_by_step(algo: str, hopper_hdf5: Path
 
     ds = load(hopper_hdf5)
     cfg = tiny_cfg(hopper_hdf5, None, algo=algo)
-    acfg = train_mod.algo_config(cfg, ds.name)
+    acfg = train_mod.algo_config(cfg, ds.spec)
     arrays, mean, std = train_mod.prepare_arrays(ds, acfg)
     data = {k: jax.numpy.asarray(v) for k, v in arrays.items()}
     states, keys = train_mod.init_states(algos.ALGOS[algo], acfg, 0, 2, ds, mean, std)

@@ -22,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,8 +32,9 @@ import tyro
 from matplotlib.figure import Figure
 
 from raorl.checkpoint import atomic_write_bytes
-from raorl.data.registry import LEVELS, LOCAL_TASKS, family_of
-from raorl.sweep import SPEC_FILE, dataset_slug, expand_grid, load_sweep_spec, seed_range, sweep_status
+from raorl.data.registry import LEVELS, LOCAL_TASKS
+from raorl.data.spec import parse as parse_spec
+from raorl.sweep import SPEC_FILE, expand_grid, load_sweep_spec, seed_range, sweep_status
 
 Cell = tuple[float, float | None]
 """(mean, std) of a score; std None where the paper prints a single number."""
@@ -252,15 +252,11 @@ def find_robustness(results_dir: Path, runs: Sequence[Run]) -> list[tuple[Run, A
 
 
 def task_of(dataset: str) -> tuple[str, str] | None:
-    """(family, level) of a D4RL-like dataset name, e.g. raorl/hopper/medium-expert-v0; None otherwise."""
-    family = family_of(dataset)
-    if family is None:
+    """(family, level) of a dataset of the paper's kind (a full MuJoCo level), e.g. raorl/hopper/medium-expert-v0."""
+    spec = parse_spec(dataset)
+    if spec.family is None or spec.level not in LEVELS or spec.small:
         return None
-    stem = dataset.removesuffix(".hdf5").lower()
-    for level in sorted(LEVELS, key=len, reverse=True):
-        if re.search(rf"{family}[/_-]{level}(-v\d+)?$", stem):
-            return family, level
-    return None
+    return spec.family, spec.level
 
 
 def _dataset_order(dataset: str) -> tuple[int, int, str]:
@@ -635,7 +631,7 @@ def learning_curves(runs: Sequence[Run], out_dir: Path) -> list[Path]:
         ax.set_title(dataset, fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-        path = out_dir / "curves" / f"{dataset_slug(dataset)}.png"
+        path = out_dir / "curves" / f"{parse_spec(dataset).slug}.png"
         path.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=120)
         paths.append(path)
@@ -659,7 +655,7 @@ def robustness_figures(pairs: Sequence[tuple[Run, Any]], out_dir: Path) -> list[
         for suffix, keep, plot in plots:
             chosen = [r for r in records if keep(r)]
             if chosen:
-                path = out_dir / "robustness" / f"{dataset_slug(dataset)}{suffix}.png"
+                path = out_dir / "robustness" / f"{parse_spec(dataset).slug}{suffix}.png"
                 path.parent.mkdir(parents=True, exist_ok=True)
                 plot(chosen, path)
                 paths.append(path)

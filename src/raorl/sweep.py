@@ -51,6 +51,7 @@ import tyro
 import yaml
 
 from raorl.checkpoint import atomic_write_bytes
+from raorl.data.spec import parse as parse_spec
 from raorl.robustness_grid import RobustnessGrid
 
 if TYPE_CHECKING:
@@ -269,15 +270,6 @@ def load_sweep_spec(path: str | Path) -> SweepSpec:
 # --------------------------------------------------------------------------- grid expansion
 
 
-def dataset_slug(dataset: str) -> str:
-    """Readable name part of a dataset: raorl/hopper/medium-v0 -> hopper-medium-v0, a/b/x.hdf5 -> x."""
-    if dataset.endswith((".hdf5", ".h5")) or Path(dataset).is_file():
-        slug = Path(dataset).stem
-    else:
-        slug = dataset.removeprefix("raorl/").replace("/", "-")
-    return re.sub(r"[^A-Za-z0-9._-]", "_", slug)
-
-
 def variant_tag(adversary: bool, eps: float | None, alpha: float | None) -> str:
     """``base``, ``raorl`` (per-dataset defaults) or e.g. ``raorl_eps0.05_alpha0.9``."""
     if not adversary:
@@ -318,7 +310,7 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                     for eps, alpha in pairs:
                         for first, n in seed_groups(spec):
                             seeds = f"s{seed_range(first, n)}"
-                            parts = [dataset_slug(dataset), algo, variant_tag(adversary, eps, alpha)]
+                            parts = [parse_spec(dataset).slug, algo, variant_tag(adversary, eps, alpha)]
                             name = "__".join([*parts, *([grid.tag] if grid.tag else []), seeds])
                             if name in trials:
                                 raise ValueError(f"grids[{g}] repeats trial {name}; give the grids distinct `tag`s")

@@ -27,7 +27,10 @@ from flax.traverse_util import flatten_dict
 
 from raorl import algos
 from raorl.checkpoint import load_state, save_state
+from raorl.algos import Profile
 from raorl.data import Batch, TransitionDataset, load
+from raorl.data.spec import DatasetSpec
+from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import normalized_score, run_episodes
 from raorl.run_files import AgentWeights, WeightsDtype, agent_path, as_stored, load_agent, save_agent
 
@@ -73,6 +76,10 @@ class TrainConfig:
     """Precision of the committed agent files; every evaluation scores the weights as stored."""
     save_critic: bool = True
     """Commit the critic beside the actor (the min-Q attack needs it; it is twice the actor's size)."""
+    profile: Profile = "auto"
+    """Hyperparameter set of configs/: d4rl-1m (CORL's, tuned on D4RL at 1M x 1024), cpu-60k (tuned for
+    60k x 256 on the locally built datasets); auto: cpu-60k for raorl/* datasets at <= 200k updates,
+    d4rl-1m otherwise (D4RL and Minari files, the paper's 1M budget)."""
 
 
 @dataclass
@@ -102,7 +109,9 @@ def parse_overrides(pairs: tuple[str, ...]) -> dict[str, Any]:
     return out
 
 
-def algo_config(cfg: TrainConfig, dataset_id: str) -> Any:
+def algo_config(cfg: TrainConfig, dataset: DatasetSpec | str) -> Any:
+    """The algorithm Config of a run: configs/ under the resolved profile, then the flags."""
+    spec = parse_spec(dataset) if isinstance(dataset, str) else dataset
     overrides = parse_overrides(cfg.set)
     if cfg.batch_size is not None:
         overrides["batch_size"] = cfg.batch_size
@@ -112,7 +121,7 @@ def algo_config(cfg: TrainConfig, dataset_id: str) -> Any:
         overrides["eps_scale"] = cfg.eps
     overrides["adversary"] = cfg.adversary
     overrides["total_steps"] = cfg.steps
-    return algos.get_config(cfg.algo, dataset_id, **overrides)
+    return algos.get_config(cfg.algo, spec, algos.resolve_profile(cfg.profile, spec, cfg.steps), **overrides)
 
 
 def prepare_arrays(ds: TransitionDataset, acfg: Any) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
@@ -225,7 +234,7 @@ def evaluate_states(algo_name: str, acfg: Any, states: Any, n_seeds: int, env_id
 
 
 def default_run_dir(cfg: TrainConfig) -> Path:
-    name = cfg.dataset.replace("/", "_").replace(".hdf5", "")
+    name = parse_spec(cfg.dataset).slug
     tag = f"{cfg.algo}{'-raorl' if cfg.adversary else ''}"
     return Path("runs") / f"{name}-{tag}-{time.strftime('%Y%m%d-%H%M%S')}"
 
@@ -255,7 +264,8 @@ def run_record(cfg: TrainConfig, acfg: Any, ds: TransitionDataset) -> dict[str, 
     state statistics let the attacks scale their ball without reloading the dataset.
     """
     train_record = {k: v for k, v in _jsonable(cfg).items() if k not in ("out", "resume")}
-    return {"train": train_record, "algo": _jsonable(acfg), "dataset": ds.name, "env_id": ds.env_id,
+    return {"train": train_record, "profile": algos.resolve_profile(cfg.profile, ds.spec, cfg.steps),
+            "algo": _jsonable(acfg), "dataset": ds.name, "env_id": ds.env_id,
             "ref_min_score": ds.ref_min_score, "ref_max_score": ds.ref_max_score,
             "obs_dim": int(ds.observations.shape[1]), "act_dim": int(ds.actions.shape[1]),
             "obs_mean": ds.stats.obs_mean.tolist(), "obs_std": ds.stats.obs_std.tolist(),
@@ -293,7 +303,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     if ds.env_id is None or ds.ref_min_score is None or ds.ref_max_score is None:
         raise ValueError(f"dataset {cfg.dataset}: no environment id / reference scores, cannot evaluate")
     algo = algos.ALGOS[cfg.algo]
-    acfg = algo_config(cfg, ds.name)
+    acfg = algo_config(cfg, ds.spec)
     arrays, mean, std = prepare_arrays(ds, acfg)
     data = {k: jnp.asarray(v) for k, v in arrays.items()}
     states, keys = init_states(algo, acfg, cfg.seed, cfg.seeds, ds, mean, std)
@@ -305,7 +315,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     if cfg.resume:
         saved = json.loads((run_dir / "config.json").read_text())["train"]
         for key in ("dataset", "algo", "adversary", "alpha", "eps", "seeds", "seed", "batch_size", "eval_every", "set",
-                    "weights_dtype"):
+                    "weights_dtype", "profile"):
             if _jsonable(getattr(cfg, key)) != saved.get(key, _jsonable(getattr(TrainConfig, key))):
                 raise ValueError(f"--resume: {key} differs from the saved run ({saved[key]!r})")
         states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))

@@ -14,7 +14,9 @@ import pytest
 
 from raorl import algos
 from raorl.adversary import AdversaryConfig
-from raorl.algos import ALGOS, get_config, parse_dataset_id
+from raorl.algos import ALGOS, get_config, resolve_profile
+from raorl.data.spec import KNOWN_LEVELS
+from raorl.data.spec import parse as parse_spec
 from raorl.checkpoint import load_state, save_state
 from raorl.data import Batch
 
@@ -233,29 +235,11 @@ def test_clip_to_data_needs_bounds() -> None:
 # ---- get_config ---------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    ("dataset_id", "expected"),
-    [
-        ("hopper-medium-v2", ("hopper", "medium")),
-        ("hopper-medium-expert-v2", ("hopper", "medium-expert")),
-        ("raorl/walker2d/medium-replay-v0", ("walker2d", "medium-replay")),
-        ("mujoco/halfcheetah/expert-v0", ("halfcheetah", "expert")),
-        ("D4RL/antmaze/umaze-diverse-v1", ("antmaze", "umaze-diverse")),
-        ("antmaze-large-play-v2", ("antmaze", "large-play")),
-        ("pen-cloned-v1", ("pen", "cloned")),
-        ("/data/expert_runs/hopper_medium_expert.hdf5", ("hopper", "medium-expert")),
-        ("my_data.hdf5", (None, None)),
-    ],
-)
-def test_parse_dataset_id(dataset_id: str, expected: tuple[str | None, str | None]) -> None:
-    assert parse_dataset_id(dataset_id) == expected
-
-
 def test_get_config_reads_per_dataset_values() -> None:
     cfg = get_config("rebrac", "hopper-medium-replay-v2")
     assert (cfg.actor_bc, cfg.critic_bc) == (0.05, 0.5)
     assert (cfg.adversary.eps_scale, cfg.adversary.alpha, cfg.adversary.enabled) == (0.05, 0.9, True)
-    assert get_config("rebrac", "raorl/hopper/medium-v0").adversary.eps_scale == 0.003
+    assert get_config("rebrac", "raorl/hopper/medium-v0").adversary.eps_scale == 0.03
     walker = get_config("rebrac", "walker2d-random-v2")
     assert (walker.actor_bc, walker.critic_bc, walker.adversary.alpha) == (0.01, 0.0, 0.8)
     ant = get_config("rebrac", "D4RL/antmaze/medium-play-v1")
@@ -273,7 +257,7 @@ def test_get_config_reads_per_dataset_values() -> None:
 def test_get_config_overrides() -> None:
     cfg = get_config("rebrac", "hopper-medium-v2", adversary=False, alpha=0.7, method="pgd", hidden_dims=[8, 8],
                      total_steps=1e3, actor_bc=1)
-    assert cfg.adversary == dataclasses.replace(AdversaryConfig(), enabled=False, eps_scale=0.003, alpha=0.7, method="pgd")
+    assert cfg.adversary == dataclasses.replace(AdversaryConfig(), enabled=False, eps_scale=0.03, alpha=0.7, method="pgd")
     assert (cfg.hidden_dims, cfg.total_steps, cfg.actor_bc) == ((8, 8), 1000, 1.0)
     assert isinstance(cfg.total_steps, int) and isinstance(cfg.actor_bc, float)
     replaced = get_config("iql", "hopper-medium-v2", adversary=AdversaryConfig(alpha=0.6), eps_scale=0.2)
@@ -322,8 +306,9 @@ def test_override_names_do_not_collide() -> None:
 def test_every_shipped_config_is_valid(algo: str) -> None:
     families = ("hopper", "halfcheetah", "walker2d", "antmaze", "pen", "hammer", "door", "relocate")
     for family in families:
-        for level in algos.KNOWN_LEVELS:
-            get_config(algo, f"{family}-{level}-v2")
+        for level in KNOWN_LEVELS:
+          for profile in algos.PROFILES:
+            get_config(algo, f"{family}-{level}-v2", profile)
 
 
 def test_bad_yaml_names_the_file_and_field(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -343,3 +328,56 @@ def test_bad_yaml_names_the_file_and_field(tmp_path: Path, monkeypatch: pytest.M
             get_config("rebrac", "hopper-medium-v2")
     finally:
         algos._read_yaml.cache_clear()
+
+
+def test_profile_sections_layer_over_corl_values(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "configs" / "adversary").mkdir(parents=True)
+    (tmp_path / "configs" / "rebrac").mkdir()
+    path = tmp_path / "configs" / "rebrac" / "hopper.yaml"
+    path.write_text("defaults: {actor_bc: 0.01, critic_bc: 0.01}\n"
+                    "profiles:\n  cpu-60k:\n    defaults: {actor_lr: 0.0003}\n    levels:\n      medium: {actor_bc: 0.1}\n")
+    monkeypatch.setattr(algos.resources, "files", lambda package: tmp_path)
+    algos._read_yaml.cache_clear()
+    try:
+        corl = get_config("rebrac", "raorl/hopper/medium-v0", "d4rl-1m")
+        cpu = get_config("rebrac", "raorl/hopper/medium-v0", "cpu-60k")
+        assert (corl.actor_bc, corl.critic_bc, corl.actor_lr) == (0.01, 0.01, 1e-3)
+        assert (cpu.actor_bc, cpu.critic_bc, cpu.actor_lr) == (0.1, 0.01, 3e-4)
+        # a level the profile does not list keeps CORL's values but takes the profile's defaults
+        other = get_config("rebrac", "raorl/hopper/expert-v0", "cpu-60k")
+        assert (other.actor_bc, other.actor_lr) == (0.01, 3e-4)
+        # flags win over both
+        assert get_config("rebrac", "raorl/hopper/medium-v0", "cpu-60k", actor_bc=0.5).actor_bc == 0.5
+        path.write_text("profiles:\n  gpu-2m: {defaults: {actor_bc: 0.1}}\n")
+        algos._read_yaml.cache_clear()
+        with pytest.raises(ValueError, match=r"hopper.yaml: profiles.gpu-2m: unknown profile"):
+            get_config("rebrac", "hopper-medium-v2")
+    finally:
+        algos._read_yaml.cache_clear()
+    with pytest.raises(ValueError, match="profile='fast'"):
+        get_config("rebrac", "hopper-medium-v2", "fast")
+
+
+@pytest.mark.parametrize(
+    ("dataset", "steps", "profile", "expected"),
+    [
+        ("raorl/hopper/medium-v0", 60_000, "auto", "cpu-60k"),
+        ("raorl/hopper/medium-small-v0", 10_000, "auto", "cpu-60k"),
+        ("raorl/hopper/medium-v0", 1_000_000, "auto", "d4rl-1m"),
+        ("hopper-medium-v2", 60_000, "auto", "d4rl-1m"),
+        ("/data/hopper-medium-v2.hdf5", 60_000, "auto", "d4rl-1m"),
+        ("D4RL/antmaze/umaze-v1", 60_000, "auto", "d4rl-1m"),
+        ("raorl/hopper/medium-v0", 60_000, "d4rl-1m", "d4rl-1m"),
+        ("hopper-medium-v2", 60_000, "cpu-60k", "cpu-60k"),
+    ],
+)
+def test_resolve_profile(dataset: str, steps: int, profile: str, expected: str) -> None:
+    assert resolve_profile(profile, parse_spec(dataset), steps) == expected
+
+
+def test_shipped_cpu_profile_differs_from_corl_only_where_tuned() -> None:
+    for family in ("hopper", "halfcheetah", "walker2d"):
+        for level in ("medium", "medium-replay", "medium-expert"):
+            corl = get_config("rebrac", f"raorl/{family}/{level}-v0", "d4rl-1m")
+            cpu = get_config("rebrac", f"raorl/{family}/{level}-v0", "cpu-60k")
+            assert dataclasses.replace(cpu, actor_bc=corl.actor_bc, critic_bc=corl.critic_bc) == corl

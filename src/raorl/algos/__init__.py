@@ -1,10 +1,17 @@
 """The base algorithms and their per-dataset configurations.
 
-``get_config(algo, dataset_id, **overrides)`` builds an algorithm's Config in four layers, later
-ones winning: the Config defaults; ``configs/adversary/<family>.yaml`` (the adversary's eps_scale
-and alpha per dataset, shared by every base algorithm); ``configs/<algo>/<family>.yaml``; the
-overrides. Each YAML file has ``defaults:`` for the whole family and ``levels:`` per dataset
-level. Unknown families use the Config defaults, unknown levels the family defaults.
+``get_config(algo, spec, profile, **overrides)`` builds an algorithm's Config in layers, later ones
+winning: the Config defaults; ``configs/adversary/<family>.yaml`` (the adversary's eps_scale and
+alpha per dataset, shared by every base algorithm); ``configs/<algo>/<family>.yaml``; that file's
+``profiles.<profile>`` section; the overrides. Each YAML file (and each profile section) has
+``defaults:`` for the whole family and ``levels:`` per dataset level. Unknown families use the
+Config defaults, unknown levels the family defaults.
+
+Profiles name the training budget a set of hyperparameters was tuned for (:data:`PROFILES`):
+``d4rl-1m`` is the top level of each file (CORL's values, tuned on D4RL at 1M updates of batch
+1024, which a profile section therefore never needs to repeat), ``cpu-60k`` the values selected for
+60k updates of batch 256 on the locally built datasets (docs/tuning.md). :func:`resolve_profile`
+says which one ``auto`` means for a dataset and budget.
 
 Override names are the Config's field names, plus, for its ``adversary`` field:
 
@@ -32,22 +39,26 @@ import yaml
 
 from raorl.adversary import AdversaryConfig
 from raorl.algos import iql, rebrac, td3bc
-from raorl.data.registry import LEVELS, family_of
+from raorl.data.spec import DatasetSpec
+from raorl.data.spec import parse as parse_spec
 
 ALGOS: dict[str, types.ModuleType] = {"rebrac": rebrac, "td3bc": td3bc, "iql": iql}
 
-KNOWN_LEVELS: tuple[str, ...] = LEVELS + (
-    "full-replay",
-    "umaze",
-    "umaze-diverse",
-    "medium-play",
-    "medium-diverse",
-    "large-play",
-    "large-diverse",
-    "human",
-    "cloned",
-)
-"""Dataset levels of D4RL / Minari (MuJoCo, AntMaze, Adroit) that configs/ may name."""
+Profile = Literal["auto", "d4rl-1m", "cpu-60k"]
+PROFILES: tuple[str, ...] = ("d4rl-1m", "cpu-60k")
+"""Named hyperparameter sets; d4rl-1m is every YAML file's top level, the others its ``profiles`` sections."""
+CPU_PROFILE_MAX_STEPS = 200_000
+"""``auto`` picks cpu-60k for a locally built dataset trained for at most this many updates."""
+
+
+def resolve_profile(profile: Profile, spec: DatasetSpec, steps: int) -> str:
+    """The profile ``auto`` stands for: cpu-60k for the locally built raorl/* datasets at CPU budgets
+    (at most :data:`CPU_PROFILE_MAX_STEPS` updates), d4rl-1m (CORL's values) for D4RL and Minari data
+    and for long runs such as the paper's 1M updates. A named profile is returned as it is."""
+    if profile != "auto":
+        return profile
+    return "cpu-60k" if spec.source == "raorl" and steps <= CPU_PROFILE_MAX_STEPS else "d4rl-1m"
+
 
 ADVERSARY_FIELDS: frozenset[str] = frozenset(f.name for f in dataclasses.fields(AdversaryConfig)) - {"enabled"}
 
@@ -75,30 +86,17 @@ _RULES: dict[str, tuple[Callable[[Any], bool], str]] = {
 _LR_RULE = (lambda v: v > 0.0, "must be > 0")
 
 
-def parse_dataset_id(dataset_id: str) -> tuple[str | None, str | None]:
-    """(family, level) named in a dataset id or path, e.g. 'D4RL/antmaze/umaze-diverse-v1' -> ('antmaze', 'umaze-diverse').
-
-    The level is searched in the path components from the last one back, longest level name
-    first (medium-expert before medium), so directories do not shadow the file name.
-    """
-    family = family_of(dataset_id)
-    for part in reversed(re.split(r"[/\\]", dataset_id.lower().replace("_", "-"))):
-        for level in sorted(KNOWN_LEVELS, key=len, reverse=True):
-            if re.search(rf"(?<![a-z0-9]){re.escape(level)}(?![a-z0-9])", part):
-                return family, level
-    return family, None
-
-
-def get_config(algo: str, dataset_id: str, **overrides: Any) -> Any:
-    """The Config of ``algo`` for ``dataset_id``: defaults < configs/ YAML < ``overrides`` (see module doc)."""
+def get_config(algo: str, dataset: DatasetSpec | str, profile: str = "d4rl-1m", **overrides: Any) -> Any:
+    """The Config of ``algo`` for ``dataset`` under a named profile: defaults < configs/ < profile < ``overrides``."""
     if algo not in ALGOS:
         raise ValueError(f"algo={algo!r}: unknown algorithm; choose one of {', '.join(ALGOS)}")
-    cls = ALGOS[algo].Config
-    family, level = parse_dataset_id(dataset_id)
-    cfg = cls()
-    if family is not None:
+    if profile not in PROFILES:
+        raise ValueError(f"profile={profile!r}: unknown profile; choose one of {', '.join(PROFILES)}")
+    spec = parse_spec(dataset) if isinstance(dataset, str) else dataset
+    cfg = ALGOS[algo].Config()
+    if spec.family is not None:
         for source in ("adversary", algo):
-            path, values = _family_values(source, family, level)
+            path, values = _family_values(source, spec.family, spec.level, profile)
             cfg = validate(_apply(cfg, values, where=path), where=path)
     return validate(_apply(cfg, overrides, where="override"), where="override")
 
@@ -145,19 +143,37 @@ def _read_yaml(source: str, family: str) -> tuple[str, dict[str, Any]]:
         data = yaml.safe_load(path.read_text()) or {}
     except yaml.YAMLError as e:
         raise ValueError(f"{path}: not valid YAML ({e})".replace("\n", " ")) from e
-    if not isinstance(data, dict) or set(data) - {"defaults", "levels"}:
-        raise ValueError(f"{path}: expected a mapping with only 'defaults' and 'levels' keys")
-    levels = data.get("levels") or {}
-    for key, section in [("defaults", data.get("defaults") or {})] + [(f"levels.{k}", v) for k, v in levels.items()]:
-        if not isinstance(section, dict):
-            raise ValueError(f"{path}: {key} must be a mapping of field names to values")
+    if not isinstance(data, dict) or set(data) - {"defaults", "levels", "profiles"}:
+        raise ValueError(f"{path}: expected a mapping with only 'defaults', 'levels' and 'profiles' keys")
+    profiles = data.get("profiles") or {}
+    if not isinstance(profiles, dict):
+        raise ValueError(f"{path}: profiles must be a mapping of profile names to sections")
+    sections = [("", data)]
+    for name, section in profiles.items():
+        if name not in PROFILES or name == "d4rl-1m":
+            raise ValueError(f"{path}: profiles.{name}: unknown profile (the top level is d4rl-1m; "
+                             f"sections: {', '.join(p for p in PROFILES if p != 'd4rl-1m')})")
+        if not isinstance(section, dict) or set(section) - {"defaults", "levels"}:
+            raise ValueError(f"{path}: profiles.{name}: expected a mapping with only 'defaults' and 'levels' keys")
+        sections.append((f"profiles.{name}.", section))
+    for prefix, section in sections:
+        levels = section.get("levels") or {}
+        if not isinstance(levels, dict):
+            raise ValueError(f"{path}: {prefix}levels must be a mapping of level names to fields")
+        for key, values in [("defaults", section.get("defaults") or {})] + [(f"levels.{k}", v) for k, v in levels.items()]:
+            if not isinstance(values, dict):
+                raise ValueError(f"{path}: {prefix}{key} must be a mapping of field names to values")
     return str(path), data
 
 
-def _family_values(source: str, family: str, level: str | None) -> tuple[str, dict[str, Any]]:
+def _family_values(source: str, family: str, level: str | None, profile: str = "d4rl-1m") -> tuple[str, dict[str, Any]]:
     path, data = _read_yaml(source, family)
     values = dict(data.get("defaults") or {})
     values.update((data.get("levels") or {}).get(level) or {})
+    if profile != "d4rl-1m":
+        section = (data.get("profiles") or {}).get(profile) or {}
+        values.update(section.get("defaults") or {})
+        values.update((section.get("levels") or {}).get(level) or {})
     return path, values
 
 

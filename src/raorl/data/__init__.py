@@ -26,7 +26,8 @@ from raorl.data.minari_io import (
     minari_root,
     read_minari,
 )
-from raorl.data.registry import LEVELS, LOCAL_TASKS, SMALL_SUFFIX, local_dataset_ids, parse_local_id
+from raorl.data.registry import LEVELS, LOCAL_TASKS, SMALL_SUFFIX, local_dataset_ids
+from raorl.data.spec import DatasetSpec, parse_local_id
 
 __all__ = ["Batch", "DatasetError", "DatasetStats", "TransitionDataset", "describe", "known_ids", "load"]
 

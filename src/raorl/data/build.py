@@ -53,7 +53,8 @@ from raorl.checkpoint import file_sha256, load_params
 from raorl.data.behaviour import FINISHED_KEY, default_asset_dir, sac_act
 from raorl.data.d4rl import find_d4rl_file, local_d4rl_names
 from raorl.data.minari_io import minari_root, read_episodes
-from raorl.data.registry import LEVELS, LOCAL_TASKS, REF_SCORES, SMALL_SUFFIX, local_dataset_ids, parse_local_id
+from raorl.data.registry import LEVELS, LOCAL_TASKS, REF_SCORES, SMALL_SUFFIX, local_dataset_ids
+from raorl.data.spec import parse_local_id
 from raorl.evaluation import normalized_score
 
 ALGORITHM_NAME = "SAC (raorl.data.behaviour)"
@@ -80,7 +81,7 @@ def _parse_id(dataset_id: str) -> tuple[str, str, bool]:
     parsed = parse_local_id(dataset_id)
     if parsed is None:
         raise ValueError(f"unknown dataset id {dataset_id!r}; locally buildable ids: {', '.join(local_ids())}")
-    return *parsed, dataset_id.endswith(f"{SMALL_SUFFIX}-v0")
+    return parsed
 
 
 # --- behaviour-policy manifest -------------------------------------------------------------

@@ -47,7 +47,8 @@ from raorl.data.dataset import (
     read_array,
     source_key,
 )
-from raorl.data.registry import LOCAL_TASKS, REF_SCORES, family_of
+from raorl.data.registry import LOCAL_TASKS, REF_SCORES
+from raorl.data.spec import family_of
 
 REQUIRED_KEYS = ("observations", "actions", "rewards", "terminals", "timeouts")
 

@@ -19,6 +19,7 @@ import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -28,6 +29,8 @@ import numpy as np
 
 from raorl import evaluation
 from raorl.checkpoint import atomic_write_bytes
+from raorl.data.spec import DatasetSpec
+from raorl.data.spec import parse as parse_spec
 
 STATS_FORMAT = 1
 """Version of the stats cache and of the readers' conventions; bumping it invalidates old entries."""
@@ -260,6 +263,11 @@ class TransitionDataset:
     """The file actually read."""
     stats_key: str | None = field(default=None, repr=False)
     """Key of the on-disk stats cache (see :func:`source_key`); None keeps statistics in memory only."""
+
+    @cached_property
+    def spec(self) -> DatasetSpec:
+        """What ``name`` says: source, family and level, parsed once."""
+        return parse_spec(self.name)
 
     def __post_init__(self) -> None:
         where = self.source

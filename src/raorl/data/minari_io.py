@@ -34,7 +34,8 @@ from raorl.data.dataset import (
     read_array,
     source_key,
 )
-from raorl.data.registry import REF_SCORES, family_of
+from raorl.data.registry import REF_SCORES
+from raorl.data.spec import family_of
 
 EPISODE_KEYS = ("observations", "actions", "rewards", "terminations", "truncations")
 

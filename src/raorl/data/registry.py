@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 # D4RL's reference returns (random policy, expert policy) per environment family, from
@@ -43,17 +42,13 @@ def task_info(name: str) -> TaskInfo:
     for family, env_id in LOCAL_TASKS.items():
         if low == family or low == env_id.lower():
             return TaskInfo(family, env_id, *REF_SCORES[family])
+    from raorl.data.spec import family_of
+
     family = family_of(name)
     if family is None or family not in LOCAL_TASKS:
         known = ", ".join(sorted(LOCAL_TASKS) + sorted(LOCAL_TASKS.values()))
         raise KeyError(f"unknown task {name!r}; known: {known}")
     return TaskInfo(family, LOCAL_TASKS[family], *REF_SCORES[family])
-
-
-def family_of(name: str) -> str | None:
-    """The D4RL environment family named in a dataset or env id ('hopper-medium-v2' -> 'hopper')."""
-    tokens = set(re.split(r"[/\-_.]", name.lower()))
-    return next((family for family in REF_SCORES if family in tokens), None)
 
 
 SMALL_SUFFIX = "-small"
@@ -68,14 +63,3 @@ def local_dataset_ids() -> list[str]:
         for suffix in ("", SMALL_SUFFIX)
         for level in LEVELS
     ]
-
-
-def parse_local_id(dataset_id: str) -> tuple[str, str] | None:
-    """(family, level) of a locally buildable id such as 'raorl/hopper/medium-replay-v0', else None.
-
-    The reduced variant ('raorl/hopper/medium-replay-small-v0') gives the same pair.
-    """
-    match = re.fullmatch(r"raorl/([a-z0-9]+)/([a-z\-]+?)(?:-small)?-v0", dataset_id)
-    if match is None or match[1] not in LOCAL_TASKS or match[2] not in LEVELS:
-        return None
-    return match[1], match[2]

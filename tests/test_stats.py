@@ -1,0 +1,67 @@
+"""raorl.stats: rliable's aggregates on hand-made score tables with known answers; claim verdicts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from raorl.stats import Estimate, aggregate, per_task, probability_of_improvement, verdict
+
+
+def test_mean_and_iqm_of_a_known_table() -> None:
+    # 4 seeds x 2 tasks; pooled values 1..8: mean 4.5, IQM = mean of the middle half (3, 4, 5, 6) = 4.5;
+    # with an outlier the IQM ignores it and the mean does not
+    table = np.array([[1.0, 5.0], [2.0, 6.0], [3.0, 7.0], [4.0, 8.0]])
+    outlier = table.copy()
+    outlier[3, 1] = 80.0
+    est = aggregate({"a": table, "b": outlier}, reps=2000)
+    assert est["a"]["mean"].value == pytest.approx(4.5) and est["a"]["iqm"].value == pytest.approx(4.5)
+    assert est["b"]["mean"].value == pytest.approx(13.5) and est["b"]["iqm"].value == pytest.approx(4.5)
+    for stat in ("mean", "iqm"):
+        e = est["a"][stat]
+        assert e.low < e.value < e.high
+    # resampling seeds within each task: the mean's interval cannot leave the range of task means (2.5, 6.5)
+    assert 2.5 <= est["a"]["mean"].low and est["a"]["mean"].high <= 6.5
+
+
+def test_constant_scores_have_a_point_interval() -> None:
+    est = aggregate({"c": np.full((5, 3), 42.0)}, reps=500)["c"]["mean"]
+    assert (est.value, est.low, est.high) == (42.0, 42.0, 42.0)
+
+
+def test_probability_of_improvement() -> None:
+    better = np.full((5, 2), 10.0) + np.arange(5)[:, None]
+    worse = better - 100.0
+    p = probability_of_improvement(better, worse, reps=500)
+    assert (p.value, p.low, p.high) == (1.0, 1.0, 1.0)
+    same = probability_of_improvement(better, better, reps=500)
+    assert same.value == pytest.approx(0.5)  # ties count one half
+    # task 1: X always wins, task 2: X always loses -> 0.5 on average
+    x = np.array([[1.0, 0.0]] * 4)
+    y = np.array([[0.0, 1.0]] * 4)
+    assert probability_of_improvement(x, y, reps=500).value == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="same tasks"):
+        probability_of_improvement(x, y[:, :1], reps=10)
+
+
+def test_per_task_mean_std_interval() -> None:
+    table = np.array([[1.0, 5.0], [3.0, 5.0]])
+    (m0, s0, e0), (m1, s1, e1) = per_task(table, reps=500)
+    assert (m0, s0, m1, s1) == (2.0, 1.0, 5.0, 0.0)
+    assert e0.low >= 1.0 and e0.high <= 3.0 and (e1.low, e1.high) == (5.0, 5.0)
+
+
+@pytest.mark.parametrize(
+    ("interval", "expected"),
+    [((0.7, 0.55, 0.85), "held"), ((0.3, 0.1, 0.45), "did not hold"), ((0.6, 0.45, 0.75), "inconclusive"),
+     ((0.5, 0.5, 0.5), "inconclusive"), ((0.52, 0.5, 0.6), "inconclusive")],
+)
+def test_verdict(interval: tuple[float, float, float], expected: str) -> None:
+    assert verdict(Estimate(*interval)) == expected
+
+
+def test_bad_tables_are_named() -> None:
+    with pytest.raises(ValueError, match="a: expected a \\(runs, tasks\\)"):
+        aggregate({"a": np.zeros(3)})
+    with pytest.raises(ValueError, match="finite"):
+        aggregate({"a": np.array([[np.nan]])})
