@@ -180,6 +180,29 @@ def _cmd_report(args: Any) -> None:
         print(line)
 
 
+TUNING_START = "<!-- raorl tuning: start -->"
+TUNING_END = "<!-- raorl tuning: end -->"
+
+
+def _cmd_tuning(args: Any) -> None:
+    from raorl.tuning import profile_yaml, read_cells, table
+
+    cells = read_cells(args.results_dir)
+    if not cells:
+        raise ValueError(f"{args.results_dir}: no trial with enough evaluations to score")
+    text = (f"{table(cells)}\n\nProfile lines for the finished datasets:\n\n```yaml\n{profile_yaml(cells)}\n```\n")
+    if args.out is None:
+        print(text)
+    elif args.out.exists() and TUNING_START in args.out.read_text():
+        from raorl.report import splice_block
+
+        splice_block(args.out, text.splitlines(), TUNING_START, TUNING_END)
+        print(f"updated the table in {args.out}")
+    else:
+        args.out.write_text(f"{TUNING_START}\n{text}{TUNING_END}\n")
+        print(f"wrote {args.out}")
+
+
 def _cmd_upgrade(args: Any) -> None:
     from raorl.run_upgrade import find_old_runs, upgrade_run
 
@@ -194,6 +217,7 @@ def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
     from raorl.report import ReportArgs
     from raorl.robustness import RobustnessArgs
     from raorl.run_upgrade import UpgradeArgs
+    from raorl.tuning import TuningArgs
     from raorl.sweep import SweepArgs
     from raorl.train import TrainConfig
 
@@ -204,6 +228,7 @@ def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
         "robustness": (RobustnessArgs, _cmd_robustness),
         "sweep": (SweepArgs, _cmd_sweep),
         "report": (ReportArgs, _cmd_report),
+        "tuning": (TuningArgs, _cmd_tuning),
         "upgrade": (UpgradeArgs, _cmd_upgrade),
         "data info": (DataInfoArgs, _cmd_data_info),
         "data list": (DataListArgs, _cmd_data_list),
@@ -225,6 +250,7 @@ commands:
   robustness        evaluate runs under observation attacks or changed dynamics
   sweep             run a grid of trials from a YAML spec on Ray Tune (resumable)
   report            the paper's tables and figures from result files
+  tuning            score a tuning sweep by its selection rule: the grid table and profile lines
   upgrade           convert run directories of the old layout to self-contained agent files
   data info         statistics of a dataset
   data list         known datasets and whether they are present

@@ -669,15 +669,15 @@ README_START = "<!-- raorl report: start -->"
 README_END = "<!-- raorl report: end -->"
 
 
-def splice_block(path: Path, block: Sequence[str]) -> None:
-    """Replace the lines strictly between README_START and README_END in ``path`` with ``block``."""
+def splice_block(path: Path, block: Sequence[str], start: str = README_START, end: str = README_END) -> None:
+    """Replace the lines strictly between the lines ``start`` and ``end`` in ``path`` with ``block``."""
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such file (--readme)")
+        raise FileNotFoundError(f"{path}: no such file")
     lines = path.read_text().splitlines()
-    starts = [i for i, ln in enumerate(lines) if ln.strip() == README_START]
-    ends = [i for i, ln in enumerate(lines) if ln.strip() == README_END]
+    starts = [i for i, ln in enumerate(lines) if ln.strip() == start]
+    ends = [i for i, ln in enumerate(lines) if ln.strip() == end]
     if len(starts) != 1 or len(ends) != 1 or ends[0] < starts[0]:
-        raise ValueError(f"{path}: needs one line {README_START!r} followed by one line {README_END!r} "
+        raise ValueError(f"{path}: needs one line {start!r} followed by one line {end!r} "
                          f"(found {len(starts)} and {len(ends)})")
     new = [*lines[:starts[0] + 1], *block, *lines[ends[0]:]]
     atomic_write_bytes(path, ("\n".join(new) + "\n").encode())

@@ -16,6 +16,7 @@ under ``upgraded``.
 
 from __future__ import annotations
 
+import functools
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,13 +47,19 @@ class UpgradeArgs:
 
 
 def find_old_runs(paths: tuple[Path, ...]) -> list[Path]:
-    """Run directories (config.json with a train block) under ``paths`` that have no agent files yet."""
+    """Run directories (config.json with a train block) under ``paths`` still in the old layout: an old actor
+    file, or a config.json without the observation mean."""
     found = []
     for root in paths:
         for cfg in sorted([root / "config.json"] if (root / "config.json").exists() else root.rglob("config.json")):
             run = cfg.parent
             record = json.loads(cfg.read_text())
-            if isinstance(record, dict) and "train" in record and not agent_path(run, record["train"]["seed"]).exists():
+            if not isinstance(record, dict) or "train" not in record:
+                continue
+            seed = record["train"]["seed"]
+            old = (run / OLD_ACTOR_FILE.format(seed=seed)).exists()
+            # a run written in the new layout (it records obs_mean) is never touched, even unfinished
+            if old or "obs_mean" not in record:
                 found.append(run)
     return found
 
@@ -89,28 +96,36 @@ def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = T
             save_agent(agent_path(run_dir, seed), AgentWeights(actor=load_params(old), critic=None, obs_mean=mean,
                                                                obs_std=std, dtype=dtype))
         kept_critic = False
-    for seed in seeds:
-        (run_dir / OLD_ACTOR_FILE.format(seed=seed)).unlink(missing_ok=True)
     config["train"] = {k: v for k, v in t.items() if k not in ("out", "resume")}
     config["obs_mean"] = data_mean.tolist()
     config["upgraded"] = {"from": source, "weights_dtype": dtype, "critic": kept_critic,
                           "obs_mean": mean_note}
     atomic_write_bytes(run_dir / "config.json", json.dumps(config, indent=1).encode())
+    # last, so that a run stopped half-way still has what the next upgrade reads
+    for seed in seeds:
+        (run_dir / OLD_ACTOR_FILE.format(seed=seed)).unlink(missing_ok=True)
     return f"{run_dir}: agent files from {source} ({dtype}, {'with' if kept_critic else 'without'} critic)"
 
 
 def _dataset_mean(config: dict, run_dir: Path) -> np.ndarray:
     if "obs_mean" in config:
         return np.asarray(config["obs_mean"], np.float32)
-    from raorl.data import load
-
     try:
-        ds = load(config["dataset"])
+        mean, std = _dataset_moments(config["dataset"])
     except Exception as err:  # noqa: BLE001 - the reason is passed on with the run it concerns
         raise ValueError(f"{run_dir}: the observation mean is not in config.json and dataset "
                          f"{config['dataset']!r} cannot be loaded to compute it ({err})") from err
-    rel = float(np.max(np.abs(ds.stats.obs_std - np.asarray(config["obs_std"])) / np.asarray(config["obs_std"])))
+    rel = float(np.max(np.abs(std - np.asarray(config["obs_std"])) / np.asarray(config["obs_std"])))
     if rel > MAX_STD_MISMATCH:
         raise ValueError(f"{run_dir}: dataset {config['dataset']!r} on disk is not the one the run was trained on "
                          f"(its state std differs from config.json's obs_std by up to {rel:.1%})")
-    return ds.stats.obs_mean.astype(np.float32)
+    return mean
+
+
+@functools.cache
+def _dataset_moments(name: str) -> tuple[np.ndarray, np.ndarray]:
+    """(obs_mean, obs_std) of a dataset, loaded once per upgrade process (the seeds of a sweep share it)."""
+    from raorl.data import load
+
+    stats = load(name).stats
+    return stats.obs_mean.astype(np.float32), stats.obs_std.astype(np.float32)

@@ -1,21 +1,24 @@
-"""Per-method trial times of the CPU protocol, read from each finished trial's DONE marker.
+"""Per-method trial times of a sweep, read from each finished trial's DONE marker.
 
-    python results/cpu_protocol/diagnostics/trial_times.py > results/cpu_protocol/diagnostics/trial_times.txt
+    python scripts/trial_times.py results/cpu_protocol > results/cpu_protocol/diagnostics/trial_times.txt
 
 ``duration_s`` is training + evaluation of one trial in one process (robustness evaluation excluded);
 a trial resumed after a stop records only the part after the resume.
 """
 
 import json
+import sys
 from collections import defaultdict
 from pathlib import Path
 
-trials = Path(__file__).resolve().parents[1] / "trials"
+if len(sys.argv) != 2:
+    sys.exit("usage: python scripts/trial_times.py RESULTS_DIR")
 minutes: dict[str, list[float]] = defaultdict(list)
-for done in sorted(trials.glob("*/DONE")):
+for done in sorted((Path(sys.argv[1]) / "trials").glob("*/DONE")):
     marker = json.loads(done.read_text())
-    _, algo, variant, _ = marker["name"].split("__")
-    minutes[f"{algo} {variant}"].append(marker["duration_s"] / 60)
+    # <dataset>__<algo>__<variant>[__<tag>]__s<seeds>: the method is everything between dataset and seeds
+    method = " ".join(marker["name"].split("__")[1:-1])
+    minutes[method].append(marker["duration_s"] / 60)
 print("| method | trials | min | max | mean (minutes) |\n|---|---:|---:|---:|---:|")
 for method, values in sorted(minutes.items()):
     print(f"| {method} | {len(values)} | {min(values):.1f} | {max(values):.1f} | {sum(values) / len(values):.1f} |")

@@ -1,6 +1,6 @@
 """The behaviour-policy figures of results/budget_check/README.md, from the shipped SAC checkpoint alone.
 
-    python results/budget_check/behaviour_baseline.py > results/budget_check/behaviour_baseline.txt
+    python scripts/behaviour_baseline.py > results/budget_check/behaviour_baseline.txt
 
 Prints the step-80k hopper actor's return (10 episodes, seeds 0-9) acting stochastically (as when
 the medium dataset was built) and deterministically (tanh of the mean, what an offline agent that

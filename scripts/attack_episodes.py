@@ -5,7 +5,7 @@ signed-gradient steps, as in the CPU protocol's robustness sweep) and under the 
 the same radius, and prints each episode's return, length and forward distance (change of the
 root's x position). Usage, from the repository root:
 
-    python results/cpu_protocol/diagnostics/attack_episodes.py RUN_DIR [--seed 0] [--eps 0.05 0.1] [--episodes 5]
+    python scripts/attack_episodes.py RUN_DIR [--seed 0] [--eps 0.05 0.1] [--episodes 5]
 
 Output of the committed runs: attack_episodes.txt beside this file.
 """
