@@ -51,6 +51,7 @@ import tyro
 import yaml
 
 from raorl.checkpoint import atomic_write_bytes
+from raorl.data.spec import parse as parse_spec
 from raorl.robustness_grid import RobustnessGrid
 
 if TYPE_CHECKING:
@@ -168,6 +169,9 @@ class SweepSpec:
     """Algorithm overrides key=value applied to every trial."""
     robustness: tuple[RobustnessSpec, ...] = ()
     """Robustness sweeps to run on matching trials once they are trained."""
+    save_critics: Literal["attacked", "all"] = "attacked"
+    """Which trials commit their critic beside the actor: only those a min_q robustness entry covers
+    (the attack needs it; a critic is twice an actor's size), or all."""
 
     def __post_init__(self) -> None:
         if not self.grids:
@@ -266,15 +270,6 @@ def load_sweep_spec(path: str | Path) -> SweepSpec:
 # --------------------------------------------------------------------------- grid expansion
 
 
-def dataset_slug(dataset: str) -> str:
-    """Readable name part of a dataset: raorl/hopper/medium-v0 -> hopper-medium-v0, a/b/x.hdf5 -> x."""
-    if dataset.endswith((".hdf5", ".h5")) or Path(dataset).is_file():
-        slug = Path(dataset).stem
-    else:
-        slug = dataset.removeprefix("raorl/").replace("/", "-")
-    return re.sub(r"[^A-Za-z0-9._-]", "_", slug)
-
-
 def variant_tag(adversary: bool, eps: float | None, alpha: float | None) -> str:
     """``base``, ``raorl`` (per-dataset defaults) or e.g. ``raorl_eps0.05_alpha0.9``."""
     if not adversary:
@@ -315,7 +310,7 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                     for eps, alpha in pairs:
                         for first, n in seed_groups(spec):
                             seeds = f"s{seed_range(first, n)}"
-                            parts = [dataset_slug(dataset), algo, variant_tag(adversary, eps, alpha)]
+                            parts = [parse_spec(dataset).slug, algo, variant_tag(adversary, eps, alpha)]
                             name = "__".join([*parts, *([grid.tag] if grid.tag else []), seeds])
                             if name in trials:
                                 raise ValueError(f"grids[{g}] repeats trial {name}; give the grids distinct `tag`s")
@@ -326,6 +321,8 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                                 set=tuple(spec.set) + tuple(grid.set))
                             robust = tuple(r for r in spec.robustness if dataset in r.datasets
                                            and algo in r.algorithms and adversary in r.adversary)
+                            attacked = any(r.attack == "min_q" for r in robust)
+                            cfg = dataclasses.replace(cfg, save_critic=spec.save_critics == "all" or attacked)
                             trials[name] = Trial(name, cfg, robust)
     return list(trials.values())
 
@@ -473,7 +470,8 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
         marker = read_done(run_dir)
         wanted = _train_record(trial.train)
         if marker is not None:
-            changed = [k for k in wanted if marker["train"].get(k) != wanted[k]]
+            # a field added to TrainConfig after the trial was trained is absent from its marker: not a change
+            changed = [k for k in wanted if k in marker["train"] and marker["train"][k] != wanted[k]]
             if changed:
                 raise ValueError(f"{done_path}: field train.{changed[0]} is {marker['train'].get(changed[0])!r} but "
                                  f"the spec says {wanted[changed[0]]!r}; use another output directory")
@@ -660,7 +658,7 @@ class SweepArgs:
     """Run a grid of training (and robustness) trials from a YAML spec on Ray Tune; rerun to resume."""
 
     config: tyro.conf.Positional[str]
-    """Sweep spec: a YAML file, or the name of a shipped one (cpu_protocol, tiny)."""
+    """Sweep spec: a YAML file, or the name of one shipped in configs/sweeps/ (e.g. cpu_protocol)."""
     out: Path | None = None
     """Output directory; default runs/sweeps/<spec name>."""
     address: str | None = None
