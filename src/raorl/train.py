@@ -54,15 +54,15 @@ class TrainConfig:
     """Relaxation weight of the clean target (paper Eq. 7); default from configs/."""
     eps: float | None = None
     """Adversary radius as a fraction of the mean |s'-s| per dimension; default from configs/."""
-    steps: int = 10_000
+    steps: int = 20_000
     """Gradient updates per seed (the paper uses 1_000_000; the default is the quick start)."""
     seeds: int = 1
     """Number of seeds trained together in one vmapped process."""
     seed: int = 0
     """First seed; seed k of the run uses seed + k."""
     batch_size: int | None = None
-    """Minibatch size; default from the algorithm's config (ReBRAC 1024, TD3+BC and IQL 256)."""
-    eval_every: int = 2_500
+    """Minibatch size; default from configs/ (ReBRAC 1024, or 256 under cpu-60k; TD3+BC and IQL 256)."""
+    eval_every: int = 5_000
     """Updates between evaluations (and checkpoints)."""
     eval_episodes: int = 10
     """Episodes per evaluation (deterministic policy)."""

@@ -380,4 +380,8 @@ def test_shipped_cpu_profile_differs_from_corl_only_where_tuned() -> None:
         for level in ("medium", "medium-replay", "medium-expert"):
             corl = get_config("rebrac", f"raorl/{family}/{level}-v0", "d4rl-1m")
             cpu = get_config("rebrac", f"raorl/{family}/{level}-v0", "cpu-60k")
-            assert dataclasses.replace(cpu, actor_bc=corl.actor_bc, critic_bc=corl.critic_bc) == corl
+            assert cpu.batch_size == 256 and corl.batch_size == 1024
+            assert dataclasses.replace(cpu, actor_bc=corl.actor_bc, critic_bc=corl.critic_bc, batch_size=1024) == corl
+    # the -small datasets may carry their own values (the quick start's), else their level's
+    assert get_config("rebrac", "raorl/hopper/medium-small-v0", "cpu-60k").actor_bc == 0.3
+    assert get_config("rebrac", "raorl/hopper/medium-small-v0", "d4rl-1m").actor_bc == 0.01

@@ -96,7 +96,7 @@ def get_config(algo: str, dataset: DatasetSpec | str, profile: str = "d4rl-1m", 
     cfg = ALGOS[algo].Config()
     if spec.family is not None:
         for source in ("adversary", algo):
-            path, values = _family_values(source, spec.family, spec.level, profile)
+            path, values = _family_values(source, spec.family, spec.level, profile, spec.small)
             cfg = validate(_apply(cfg, values, where=path), where=path)
     return validate(_apply(cfg, overrides, where="override"), where="override")
 
@@ -166,14 +166,18 @@ def _read_yaml(source: str, family: str) -> tuple[str, dict[str, Any]]:
     return str(path), data
 
 
-def _family_values(source: str, family: str, level: str | None, profile: str = "d4rl-1m") -> tuple[str, dict[str, Any]]:
+def _family_values(source: str, family: str, level: str | None, profile: str = "d4rl-1m",
+                   small: bool = False) -> tuple[str, dict[str, Any]]:
+    """The YAML values of a dataset: defaults, then its level, then (for a -small dataset) ``<level>-small``;
+    under a profile other than d4rl-1m the profile section's defaults and levels follow in the same order."""
     path, data = _read_yaml(source, family)
-    values = dict(data.get("defaults") or {})
-    values.update((data.get("levels") or {}).get(level) or {})
-    if profile != "d4rl-1m":
-        section = (data.get("profiles") or {}).get(profile) or {}
+    keys = [level] + ([f"{level}-small"] if small and level else [])
+    sections = [data] + ([(data.get("profiles") or {}).get(profile) or {}] if profile != "d4rl-1m" else [])
+    values: dict[str, Any] = {}
+    for section in sections:
         values.update(section.get("defaults") or {})
-        values.update((section.get("levels") or {}).get(level) or {})
+        for key in keys:
+            values.update((section.get("levels") or {}).get(key) or {})
     return path, values
 
 

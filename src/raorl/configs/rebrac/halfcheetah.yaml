@@ -6,3 +6,9 @@ levels:
   expert: {actor_bc: 0.01, critic_bc: 0.01}
   medium-replay: {actor_bc: 0.01, critic_bc: 0.001}
   medium-expert: {actor_bc: 0.01, critic_bc: 0.1}
+# Profile cpu-60k: 60k updates at batch 256 on the locally built datasets. actor_bc per level as
+# selected by configs/sweeps/rebrac_cpu_tuning.yaml (seed 100, rule and grid in docs/tuning.md);
+# a level not listed here keeps CORL's values above.
+profiles:
+  cpu-60k:
+    defaults: {batch_size: 256}
