@@ -1,4 +1,4 @@
-"""Training throughput of raorl against d3rlpy 2.8.1, measured as /work/shared/design/benchmarking.md asks.
+"""Training throughput of raorl against d3rlpy 2.8.1, measured as shared/design/benchmarking.md asks.
 
 What is timed is the real hot path, :func:`raorl.train.train_chunk` (jit of a ``lax.scan`` of
 ``algo.update`` with on-device ``sample_batch``; one seed, so no seed vmap), called with the unroll

@@ -140,7 +140,7 @@ def old_layout(run_dir: Path, dest: Path, keep_state: bool) -> Path:
         agent_path(dest, seed).unlink()
         save_params(dest / f"actor_seed{seed}.safetensors", slice_seed(states, k).actor)
     del cfg["obs_mean"]
-    cfg["train"] |= {"out": "/home/someone/runs/x", "resume": False}
+    cfg["train"] |= {"out": "/mnt/old-machine/runs/x", "resume": False}
     (dest / "config.json").write_text(json.dumps(cfg))
     return dest
 
@@ -152,15 +152,17 @@ def test_upgrade_of_an_old_run_reproduces_its_scores(hopper_hdf5: Path, tmp_path
     run = train(TrainConfig(dataset=str(hopper_hdf5), algo="td3bc", out=tmp_path / "new", steps=10, eval_every=10,
                             eval_episodes=2, batch_size=32, set=TINY, weights_dtype="float32"), progress=False).run_dir
     old = old_layout(run, tmp_path / "folder" / "old", keep_state)
-    with pytest.raises(FileNotFoundError, match="agent_seed0.safetensors"):
+    with pytest.raises(ValueError, match="raorl upgrade"):
         load_run(old)
     assert main(["upgrade", str(tmp_path / "folder")]) == 0
-    assert not (old / "actor_seed0.safetensors").exists()
+    # with the training state: agent files replace the old actor file; without: the old file stays as it is
+    assert (old / "actor_seed0.safetensors").exists() is not keep_state
+    assert agent_path(old, 0).exists() is keep_state
     cfg = json.loads((old / "config.json").read_text())
-    assert "out" not in cfg["train"] and cfg["upgraded"]["critic"] is keep_state
+    assert "out" not in cfg["train"] and "obs_mean" in cfg and "weights" in cfg["upgraded"]
     # td3bc normalises states: the upgraded transform is the dataset's, so the scores are the logged ones
     logged = json.loads((old / "metrics.jsonl").read_text().splitlines()[-1])["score_mean"]
     assert evaluate_run(old, episodes=2, seed=10)["score_mean"] == [logged]
-    assert (load_agent(agent_path(old, 0)).critic is not None) is keep_state
+    assert load_run(old).has_critic is keep_state
     # a second pass finds nothing left to do
     assert main(["upgrade", str(tmp_path / "folder")]) == 0

@@ -88,7 +88,8 @@ def _cmd_train(args: Any) -> None:
     print(f"final normalised score: {' '.join(f'{s:.1f}' for s in result.scores)} "
           f"(mean {result.scores.mean():.1f} over {len(result.scores)} seed(s), step {result.step})")
     print(f"run directory: {result.run_dir}")
-    print(f"  checkpoint:     {result.run_dir / 'checkpoint'}")
+    print(f"  agent files:    {result.run_dir / 'agent_seed*.safetensors'} (raorl eval / export / robustness)")
+    print(f"  checkpoint:     {result.run_dir / 'checkpoint'} (for --resume)")
     print(f"  metrics:        {result.run_dir / 'metrics.jsonl'} (TensorBoard: {result.run_dir / 'tb'})")
     print(f"  learning curve: {result.run_dir / 'learning_curve.png'}")
 

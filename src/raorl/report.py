@@ -39,7 +39,7 @@ from raorl.sweep import SPEC_FILE, expand_grid, load_sweep_spec, seed_range, swe
 Cell = tuple[float, float | None]
 """(mean, std) of a score; std None where the paper prints a single number."""
 
-# The paper's Table 1, MuJoCo rows (/work/shared/paper/raorl-paper.md, Section 5.1, Table 1):
+# The paper's Table 1, MuJoCo rows (shared/paper/raorl-paper.md, Section 5.1, Table 1):
 # D4RL-normalised score; RAORL's is mean ± std over 4 seeds, the baselines' single numbers are
 # those the paper copied from the ReBRAC, S4RL, RAMBO and ATAC papers. (The paper prints a
 # "Mujoco Average" of 90.9 for RAORL; the mean of its nine rows is 91.1.)

@@ -495,8 +495,12 @@ def robustness_conditions(
 
 
 def evaluate_point(agent: Agent, condition: Condition, episodes: int, seed: int,
-                   max_episode_steps: int | None = None) -> RobustnessRecord:
-    """Evaluate one agent at one condition with :func:`raorl.evaluation.run_episodes`."""
+                   max_episode_steps: int | None = None, run_dir: str | None = None) -> RobustnessRecord:
+    """Evaluate one agent at one condition with :func:`raorl.evaluation.run_episodes`.
+
+    ``run_dir`` is how the record names the agent's run (default ``agent.run_dir``);
+    :func:`evaluate_robustness` writes it relative to the results folder, so that result files carry
+    no path of the machine that wrote them."""
     policy = jax.jit(agent.act)
     make = partial(make_perturbed_env, agent.env_id, condition, max_episode_steps)
     attack = condition.attack()
@@ -504,7 +508,7 @@ def evaluate_point(agent: Agent, condition: Condition, episodes: int, seed: int,
     stats = run_episodes(make, policy, episodes, seed, obs_transform=transform)
     scores = normalized_score(stats.returns, agent.ref_min, agent.ref_max)
     return RobustnessRecord(
-        run=agent.name, run_dir=str(agent.run_dir), algorithm=agent.algo, seed=int(agent.seed), env_id=agent.env_id,
+        run=agent.name, run_dir=str(agent.run_dir) if run_dir is None else run_dir, algorithm=agent.algo, seed=int(agent.seed), env_id=agent.env_id,
         condition=condition, episodes=episodes, eval_seed=seed, max_episode_steps=max_episode_steps,
         returns=tuple(float(r) for r in stats.returns),
         return_mean=float(stats.returns.mean()), return_std=float(stats.returns.std()),
@@ -512,16 +516,16 @@ def evaluate_point(agent: Agent, condition: Condition, episodes: int, seed: int,
     )
 
 
-_Task = tuple[AgentLoader, str, int, Condition, int, int, int | None]
+_Task = tuple[AgentLoader, str, int, Condition, int, int, int | None, str]
 
 
 def _evaluate_task(task: _Task) -> RobustnessRecord:
     """Worker entry point: rebuild the agent from (run_dir, seed), then evaluate one point."""
-    loader, run_dir, seed, condition, episodes, eval_seed, max_episode_steps = task
+    loader, run_dir, seed, condition, episodes, eval_seed, max_episode_steps, label = task
     agent = loader(run_dir, seed)
     if (str(agent.run_dir), int(agent.seed)) != (run_dir, seed):
         raise ValueError(f"loader({run_dir!r}, {seed}) returned the agent of {agent.run_dir!r} seed {agent.seed}")
-    return evaluate_point(agent, condition, episodes, eval_seed, max_episode_steps)
+    return evaluate_point(agent, condition, episodes, eval_seed, max_episode_steps, label)
 
 
 def evaluate_robustness(
@@ -567,13 +571,13 @@ def evaluate_robustness(
     keys: list[tuple[Any, ...]] = []
     for agent in agents:
         for condition in conditions:
-            key = (str(agent.run_dir), int(agent.seed), condition, episodes, seed, max_episode_steps)
+            key = (_relative(agent.run_dir, out_dir), int(agent.seed), condition, episodes, seed, max_episode_steps)
             keys.append(key)
             if key not in done:
                 todo.append((agent, condition))
 
     with tqdm(total=len(keys), initial=len(keys) - len(todo), desc="robustness", disable=not progress) as bar:
-        for record in _run_points(todo, episodes, seed, max_episode_steps, workers, loader):
+        for record in _run_points(todo, episodes, seed, max_episode_steps, workers, loader, out_dir):
             _append_point(points_path, record)
             done[record.key] = record
             bar.update(1)
@@ -582,14 +586,20 @@ def evaluate_robustness(
     return [done[k] for k in keys]
 
 
+def _relative(run_dir: str | Path, out_dir: Path) -> str:
+    """The run directory as result files in ``out_dir`` name it: relative to ``out_dir``."""
+    return os.path.relpath(Path(run_dir).resolve(), out_dir.resolve())
+
+
 def _run_points(todo: list[tuple[Agent, Condition]], episodes: int, seed: int, max_episode_steps: int | None,
-                workers: int, loader: AgentLoader | None) -> Iterable[RobustnessRecord]:
+                workers: int, loader: AgentLoader | None, out_dir: Path) -> Iterable[RobustnessRecord]:
     if workers == 1 or len(todo) <= 1:
         for agent, condition in todo:
-            yield evaluate_point(agent, condition, episodes, seed, max_episode_steps)
+            yield evaluate_point(agent, condition, episodes, seed, max_episode_steps, _relative(agent.run_dir, out_dir))
         return
     assert loader is not None  # checked by the caller
-    tasks = [(loader, str(a.run_dir), int(a.seed), c, episodes, seed, max_episode_steps) for a, c in todo]
+    tasks = [(loader, str(a.run_dir), int(a.seed), c, episodes, seed, max_episode_steps, _relative(a.run_dir, out_dir))
+             for a, c in todo]
     # spawn, not fork: a forked child would inherit JAX's and MuJoCo's threads in an unknown state
     with multiprocessing.get_context("spawn").Pool(min(workers, len(tasks))) as pool:
         yield from pool.imap_unordered(_evaluate_task, tasks)

@@ -37,6 +37,38 @@ def agent_path(run_dir: str | Path, seed: int) -> Path:
     return Path(run_dir) / f"agent_seed{seed}.safetensors"
 
 
+def legacy_actor_path(run_dir: str | Path, seed: int) -> Path:
+    """The earlier layout's weights file: float32 actor parameters only (no critic, no observation transform)."""
+    return Path(run_dir) / f"actor_seed{seed}.safetensors"
+
+
+def read_agent(run_dir: str | Path, seed: int, config: dict[str, Any], normalize_states: bool) -> AgentWeights:
+    """One seed's committed weights: its agent file, or the earlier layout's actor file.
+
+    An earlier-layout run is readable once ``raorl upgrade`` has written the observation mean into
+    its config.json; the transform is then (obs_mean, obs_std) of config.json when the algorithm
+    normalised states, else the identity.
+    """
+    path = agent_path(run_dir, seed)
+    if path.exists():
+        return load_agent(path)
+    legacy = legacy_actor_path(run_dir, seed)
+    if not legacy.exists():
+        raise FileNotFoundError(f"{path}: no such agent file (the run has not finished; `raorl train --resume` "
+                                f"continues it)")
+    if "obs_mean" not in config:
+        raise ValueError(f"{run_dir}: earlier layout ({legacy.name}) without obs_mean in config.json; "
+                         f"`raorl upgrade {run_dir}` adds it")
+    dim = int(config["obs_dim"])
+    mean, std = ((np.asarray(config["obs_mean"], np.float32), np.asarray(config["obs_std"], np.float32))
+                 if normalize_states else (np.zeros(dim, np.float32), np.ones(dim, np.float32)))
+    try:
+        actor = unflatten_dict({tuple(k.split("/")): v for k, v in load_file(str(legacy)).items()})
+    except (SafetensorError, OSError) as err:
+        raise ValueError(f"{legacy}: not a safetensors file ({err})") from err
+    return AgentWeights(actor=actor, critic=None, obs_mean=mean, obs_std=std, dtype="float32")
+
+
 def as_stored(params: Any, dtype: WeightsDtype) -> Any:
     """``params`` rounded through ``dtype`` and back to float32: the values an agent file holds."""
     if dtype == "float32":

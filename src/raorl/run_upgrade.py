@@ -1,17 +1,19 @@
 """Bring run directories written before agent files existed to the self-contained layout (``raorl upgrade``).
 
 Earlier runs committed ``actor_seed<k>.safetensors`` (float32 actor parameters only) and a
-config.json without the observation mean; evaluation needed the git-ignored training state. An
-upgraded run holds ``agent_seed<k>.safetensors`` (:mod:`raorl.run_files`) and a config.json with
-the mean, and no longer carries the machine path of its output directory.
+config.json without the observation mean, and evaluation needed the git-ignored training state.
+An upgraded run's config.json gains the observation mean (and loses the machine path of its output
+directory); then :func:`raorl.run_files.read_agent` reads it without the training state. Where
+that state is still on disk, agent files are written from it (with the critic unless
+``critic=False``) and the old actor files are removed; otherwise the old actor files are kept as
+they are (no new weight files in the repository's history), so such runs can be evaluated,
+exported and attacked with random noise or changed dynamics, but not with the min-Q attack.
 
-Where the training state is still on disk the agent files come from it (with the critic unless
-``critic=False``); otherwise from the old actor files, which hold no critic, so such runs can be
-evaluated, exported and attacked with random noise or changed dynamics, but not with the min-Q
-attack. The observation transform comes from the dataset the run names (it must be loadable) when
-the algorithm normalised states, else it is the identity. The default dtype float32 is lossless:
-the upgraded files give the very scores the run logged. What was done is recorded in config.json
-under ``upgraded``.
+The observation mean comes from the dataset the run names (it must be loadable). For the
+algorithms that normalise states (TD3+BC, IQL) the networks see it, so where the dataset on disk
+is a rebuild that differs slightly from the training data, re-evaluation differs slightly too;
+CORL's ReBRAC does not normalise, and its runs re-evaluate exactly. What was done is recorded in
+config.json under ``upgraded``.
 """
 
 from __future__ import annotations
@@ -24,10 +26,9 @@ from pathlib import Path
 import numpy as np
 import tyro
 
-from raorl.checkpoint import atomic_write_bytes, load_params
-from raorl.run_files import AgentWeights, WeightsDtype, agent_path, save_agent
+from raorl.checkpoint import atomic_write_bytes
+from raorl.run_files import AgentWeights, WeightsDtype, agent_path, legacy_actor_path, save_agent
 
-OLD_ACTOR_FILE = "actor_seed{seed}.safetensors"
 MAX_STD_MISMATCH = 0.1
 """Largest relative difference of the state std between the dataset on disk and the run's record that
 still counts as the same dataset: a rebuild on another machine or MuJoCo version gives statistically
@@ -36,7 +37,7 @@ equal but not bit-equal rollouts (measured: up to 5.6% on halfcheetah-medium-rep
 
 @dataclass(frozen=True)
 class UpgradeArgs:
-    """Convert run directories of the old layout (actor_seed*.safetensors) to self-contained agent files."""
+    """Make run directories of the earlier layout (actor_seed*.safetensors) readable without their training state."""
 
     runs: tyro.conf.Positional[tuple[Path, ...]]
     """Run directories, or folders searched for run directories (any depth)."""
@@ -47,64 +48,49 @@ class UpgradeArgs:
 
 
 def find_old_runs(paths: tuple[Path, ...]) -> list[Path]:
-    """Run directories (config.json with a train block) under ``paths`` still in the old layout: an old actor
-    file, or a config.json without the observation mean."""
+    """Run directories (config.json with a train block) under ``paths`` whose config.json lacks the observation
+    mean: the earlier layout. A run written in the new layout is never touched, even unfinished."""
     found = []
     for root in paths:
         for cfg in sorted([root / "config.json"] if (root / "config.json").exists() else root.rglob("config.json")):
-            run = cfg.parent
             record = json.loads(cfg.read_text())
-            if not isinstance(record, dict) or "train" not in record:
-                continue
-            seed = record["train"]["seed"]
-            old = (run / OLD_ACTOR_FILE.format(seed=seed)).exists()
-            # a run written in the new layout (it records obs_mean) is never touched, even unfinished
-            if old or "obs_mean" not in record:
-                found.append(run)
+            if isinstance(record, dict) and "train" in record and "obs_mean" not in record:
+                found.append(cfg.parent)
     return found
 
 
 def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = True) -> str:
-    """Write the agent files and the completed config.json of one old run; returns what was done."""
+    """Complete one old run's config.json, and write agent files where the training state allows; returns what was done."""
     from raorl.train import STATE_FILE, load_checkpoint, read_run_config, slice_seed
 
-    config, _, acfg = read_run_config(run_dir)
+    config, _, _ = read_run_config(run_dir)
     t = config["train"]
     seeds = list(range(t["seed"], t["seed"] + t["seeds"]))
     mean_note = "recorded at training" if "obs_mean" in config else (
         "computed from the dataset as rebuilt at upgrade time, which may differ slightly from the training data")
-    data_mean = _dataset_mean(config, run_dir)
-    dim = int(config["obs_dim"])
-    # the transform the networks saw: the dataset's statistics, or the identity (CORL's ReBRAC)
-    mean, std = ((data_mean, np.asarray(config["obs_std"], np.float32)) if acfg.normalize_states
-                 else (np.zeros(dim, np.float32), np.ones(dim, np.float32)))
-    if (run_dir / "checkpoint" / STATE_FILE).exists():
+    config["obs_mean"] = _dataset_mean(config, run_dir).tolist()
+    config["train"] = {k: v for k, v in t.items() if k not in ("out", "resume")}
+    from_state = (run_dir / "checkpoint" / STATE_FILE).exists()
+    if from_state:
         states, _, _ = load_checkpoint(run_dir)
-        source = "checkpoint/state.msgpack"
         for k, seed in enumerate(seeds):
             s = slice_seed(states, k)
             save_agent(agent_path(run_dir, seed), AgentWeights(
                 actor=s.actor, critic=s.critic if critic else None, obs_mean=np.asarray(s.obs_mean),
                 obs_std=np.asarray(s.obs_std), dtype=dtype))
-        kept_critic = critic
+        weights = f"agent files from checkpoint/state.msgpack ({dtype}, {'with' if critic else 'without'} critic)"
     else:
-        source = "actor_seed*.safetensors (float32 actor only)"
         for seed in seeds:
-            old = run_dir / OLD_ACTOR_FILE.format(seed=seed)
-            if not old.exists():
-                raise FileNotFoundError(f"{old}: no such file, and no training state to upgrade {run_dir} from")
-            save_agent(agent_path(run_dir, seed), AgentWeights(actor=load_params(old), critic=None, obs_mean=mean,
-                                                               obs_std=std, dtype=dtype))
-        kept_critic = False
-    config["train"] = {k: v for k, v in t.items() if k not in ("out", "resume")}
-    config["obs_mean"] = data_mean.tolist()
-    config["upgraded"] = {"from": source, "weights_dtype": dtype, "critic": kept_critic,
-                          "obs_mean": mean_note}
+            if not legacy_actor_path(run_dir, seed).exists():
+                raise FileNotFoundError(f"{legacy_actor_path(run_dir, seed)}: no such file, and no training state "
+                                        f"to upgrade {run_dir} from")
+        weights = "actor_seed*.safetensors kept (float32 actor only)"
+    config["upgraded"] = {"weights": weights, "obs_mean": mean_note}
     atomic_write_bytes(run_dir / "config.json", json.dumps(config, indent=1).encode())
-    # last, so that a run stopped half-way still has what the next upgrade reads
-    for seed in seeds:
-        (run_dir / OLD_ACTOR_FILE.format(seed=seed)).unlink(missing_ok=True)
-    return f"{run_dir}: agent files from {source} ({dtype}, {'with' if kept_critic else 'without'} critic)"
+    if from_state:  # last, so that a run stopped half-way still has what the next upgrade reads
+        for seed in seeds:
+            legacy_actor_path(run_dir, seed).unlink(missing_ok=True)
+    return f"{run_dir}: {weights}"
 
 
 def _dataset_mean(config: dict, run_dir: Path) -> np.ndarray:

@@ -32,7 +32,7 @@ from raorl.data import Batch, TransitionDataset, load
 from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import normalized_score, run_episodes
-from raorl.run_files import AgentWeights, WeightsDtype, agent_path, as_stored, load_agent, save_agent
+from raorl.run_files import AgentWeights, WeightsDtype, agent_path, as_stored, read_agent, save_agent
 
 STATE_FILE = "state.msgpack"
 
@@ -473,10 +473,7 @@ def load_run(run_dir: str | Path) -> TrainedRun:
     per_seed, has_critic = [], True
     for k, seed in enumerate(seeds):
         path = agent_path(run_dir, seed)
-        if not path.exists():
-            raise FileNotFoundError(f"{path}: no such agent file (the run has not finished; `raorl train --resume` "
-                                    f"continues it)")
-        w = load_agent(path)
+        w = read_agent(run_dir, seed, config, acfg.normalize_states)
         base = slice_seed(template, k)
         _check_shapes(path, "actor", w.actor, base.actor)
         critic = base.critic

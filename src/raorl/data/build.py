@@ -216,6 +216,14 @@ class Segment:
     """Environment steps recorded; the last episode is cut (and marked truncated) to fit."""
 
 
+def packaged_checkpoints(manifest: BehaviourManifest) -> list[str]:
+    """The actor files some dataset build reads (every level, full and -small), in step order: what the wheel
+    ships and what the manifest's ``packaged`` list names; the other checkpoints stay in git history."""
+    used = {seg.checkpoint.file for level in LEVELS for small in (False, True)
+            for seg in plan_segments(level, manifest, small)}
+    return [c.file for c in manifest.checkpoints if c.file in used]
+
+
 def plan_segments(level: str, manifest: BehaviourManifest, small: bool = False, steps: int | None = None) -> list[Segment]:
     """The rollouts that make up ``level``. ``steps`` (tests) overrides every segment's budget."""
     if steps is not None and steps <= 0:
