@@ -53,6 +53,7 @@ cat > "$OUT/spec.yaml" <<YAML
 name: paper_budget-$SLUG
 steps: $STEPS
 batch_size: 1024
+profile: d4rl-1m   # CORL's D4RL weights, whatever STEPS is
 seeds: 4
 seeds_per_trial: null   # the 4 seeds vmapped in one process per method
 eval_every: $EVAL_EVERY

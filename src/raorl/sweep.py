@@ -169,6 +169,8 @@ class SweepSpec:
     """Algorithm overrides key=value applied to every trial."""
     robustness: tuple[RobustnessSpec, ...] = ()
     """Robustness sweeps to run on matching trials once they are trained."""
+    profile: Literal["auto", "d4rl-1m", "cpu-60k"] = "auto"
+    """Hyperparameter profile of every trial (raorl.algos.resolve_profile says what auto means)."""
     save_critics: Literal["attacked", "all"] = "attacked"
     """Which trials commit their critic beside the actor: only those a min_q robustness entry covers
     (the attack needs it; a critic is twice an actor's size), or all."""
@@ -322,7 +324,8 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                             robust = tuple(r for r in spec.robustness if dataset in r.datasets
                                            and algo in r.algorithms and adversary in r.adversary)
                             attacked = any(r.attack == "min_q" for r in robust)
-                            cfg = dataclasses.replace(cfg, save_critic=spec.save_critics == "all" or attacked)
+                            cfg = dataclasses.replace(cfg, save_critic=spec.save_critics == "all" or attacked,
+                                                      profile=spec.profile)
                             trials[name] = Trial(name, cfg, robust)
     return list(trials.values())
 

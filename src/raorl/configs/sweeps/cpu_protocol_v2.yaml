@@ -34,6 +34,7 @@ seed: 0
 seeds_per_trial: 1
 eval_every: 5000
 eval_episodes: 10
+profile: auto   # cpu-60k for these datasets at this budget; recorded in each trial's config.json
 grids:
   # Table 1: RAORL (cpu-60k ReBRAC + the paper's adversary) vs ReBRAC (cpu-60k)
   - datasets: &all9
