@@ -12,3 +12,5 @@ levels:
 profiles:
   cpu-60k:
     defaults: {batch_size: 256}
+    levels:
+      medium-replay: {actor_bc: 0.1}
