@@ -14,8 +14,9 @@ from raorl.tuning import Cell, profile_yaml, read_cells, select, table
 def fake_trial(root: Path, dataset: str, actor_bc: float, scores: list[float], done: bool = True) -> None:
     run = root / "trials" / f"{dataset.replace('/', '-')}-{actor_bc}"
     run.mkdir(parents=True)
-    (run / "config.json").write_text(json.dumps({"dataset": dataset, "train": {}, "algo": {"actor_bc": actor_bc,
-                                                                                        "critic_bc": 0.01}}))
+    train = {"algo": "rebrac", "adversary": False, "eps": None, "alpha": None, "set": [], "steps": 60000}
+    (run / "config.json").write_text(json.dumps({"dataset": dataset, "train": train, "algo": {
+        "actor_bc": actor_bc, "critic_bc": 0.01, "batch_size": 256}}))
     (run / "metrics.jsonl").write_text("".join(json.dumps({"step": 5000 * (i + 1), "seed": 100, "score_mean": s}) + "\n"
                                                for i, s in enumerate(scores)))
     if done:

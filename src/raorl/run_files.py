@@ -15,7 +15,6 @@ and resumes in float32. The observation transform is always float32.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -23,10 +22,10 @@ from typing import Any, Literal
 import jax
 import numpy as np
 from flax.traverse_util import flatten_dict, unflatten_dict
-from safetensors import SafetensorError
+from safetensors import SafetensorError, safe_open
 from safetensors.numpy import load_file, save
 
-from raorl.checkpoint import atomic_write_bytes, canonical_header
+from raorl.checkpoint import atomic_write_bytes, canonical_header, load_params
 
 WeightsDtype = Literal["float16", "float32"]
 FORMAT = "raorl-agent-1"
@@ -63,7 +62,7 @@ def read_agent(run_dir: str | Path, seed: int, config: dict[str, Any], normalize
     mean, std = ((np.asarray(config["obs_mean"], np.float32), np.asarray(config["obs_std"], np.float32))
                  if normalize_states else (np.zeros(dim, np.float32), np.ones(dim, np.float32)))
     try:
-        actor = unflatten_dict({tuple(k.split("/")): v for k, v in load_file(str(legacy)).items()})
+        actor = load_params(legacy)
     except (SafetensorError, OSError) as err:
         raise ValueError(f"{legacy}: not a safetensors file ({err})") from err
     return AgentWeights(actor=actor, critic=None, obs_mean=mean, obs_std=std, dtype="float32")
@@ -106,9 +105,8 @@ def load_agent(path: str | Path) -> AgentWeights:
         raise FileNotFoundError(f"{path}: no such agent file")
     try:
         flat = load_file(str(path))
-        with open(path, "rb") as f:
-            n = int.from_bytes(f.read(8), "little")
-            meta = json.loads(f.read(n)).get("__metadata__") or {}
+        with safe_open(str(path), framework="numpy") as f:
+            meta = f.metadata() or {}
     except (SafetensorError, ValueError, OSError) as err:
         raise ValueError(f"{path}: not a safetensors file ({err})") from err
     if meta.get("format") != FORMAT:

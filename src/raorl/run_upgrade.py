@@ -27,7 +27,7 @@ import numpy as np
 import tyro
 
 from raorl.checkpoint import atomic_write_bytes
-from raorl.run_files import AgentWeights, WeightsDtype, agent_path, legacy_actor_path, save_agent
+from raorl.run_files import WeightsDtype, legacy_actor_path
 
 MAX_STD_MISMATCH = 0.1
 """Largest relative difference of the state std between the dataset on disk and the run's record that
@@ -61,7 +61,7 @@ def find_old_runs(paths: tuple[Path, ...]) -> list[Path]:
 
 def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = True) -> str:
     """Complete one old run's config.json, and write agent files where the training state allows; returns what was done."""
-    from raorl.train import STATE_FILE, load_checkpoint, read_run_config, slice_seed
+    from raorl.train import STATE_FILE, load_checkpoint, read_run_config, save_agents
 
     config, _, _ = read_run_config(run_dir)
     t = config["train"]
@@ -72,12 +72,7 @@ def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = T
     config["train"] = {k: v for k, v in t.items() if k not in ("out", "resume")}
     from_state = (run_dir / "checkpoint" / STATE_FILE).exists()
     if from_state:
-        states, _, _ = load_checkpoint(run_dir)
-        for k, seed in enumerate(seeds):
-            s = slice_seed(states, k)
-            save_agent(agent_path(run_dir, seed), AgentWeights(
-                actor=s.actor, critic=s.critic if critic else None, obs_mean=np.asarray(s.obs_mean),
-                obs_std=np.asarray(s.obs_std), dtype=dtype))
+        save_agents(run_dir, load_checkpoint(run_dir)[0], seeds[0], dtype, critic)
         weights = f"agent files from checkpoint/state.msgpack ({dtype}, {'with' if critic else 'without'} critic)"
     else:
         for seed in seeds:

@@ -32,7 +32,15 @@ from raorl.data import Batch, TransitionDataset, load
 from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import normalized_score, run_episodes
-from raorl.run_files import AgentWeights, WeightsDtype, agent_path, as_stored, read_agent, save_agent
+from raorl.run_files import (
+    AgentWeights,
+    WeightsDtype,
+    agent_path,
+    as_stored,
+    legacy_actor_path,
+    read_agent,
+    save_agent,
+)
 
 STATE_FILE = "state.msgpack"
 
@@ -272,18 +280,19 @@ def run_record(cfg: TrainConfig, acfg: Any, ds: TransitionDataset) -> dict[str, 
             "state_diff": ds.stats.state_diff.tolist(), "versions": _versions()}
 
 
-def stored_states(states: Any, dtype: WeightsDtype) -> Any:
-    """The states with actor and critic rounded as the agent files store them (see raorl.run_files)."""
-    return states.replace(actor=as_stored(states.actor, dtype), critic=as_stored(states.critic, dtype))
+def stored_actors(states: Any, dtype: WeightsDtype) -> Any:
+    """The states with the actor rounded as the agent files store it (see raorl.run_files); evaluation
+    reads nothing else of the state, so the critic is left alone."""
+    return states.replace(actor=as_stored(states.actor, dtype))
 
 
-def save_agents(run_dir: Path, states: Any, cfg: TrainConfig) -> None:
-    """One agent file per seed: actor, critic (if ``cfg.save_critic``) and observation transform."""
-    for k in range(cfg.seeds):
+def save_agents(run_dir: Path, states: Any, first_seed: int, dtype: WeightsDtype, save_critic: bool) -> None:
+    """One agent file per seed of ``states`` (leading seed axis): actor, critic (if ``save_critic``), obs transform."""
+    for k in range(jax.tree_util.tree_leaves(states.actor)[0].shape[0]):
         s = slice_seed(states, k)
-        save_agent(agent_path(run_dir, cfg.seed + k), AgentWeights(
-            actor=s.actor, critic=s.critic if cfg.save_critic else None, obs_mean=np.asarray(s.obs_mean),
-            obs_std=np.asarray(s.obs_std), dtype=cfg.weights_dtype))
+        save_agent(agent_path(run_dir, first_seed + k), AgentWeights(
+            actor=s.actor, critic=s.critic if save_critic else None, obs_mean=np.asarray(s.obs_mean),
+            obs_std=np.asarray(s.obs_std), dtype=dtype))
 
 
 def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainResult:
@@ -316,8 +325,9 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         saved = json.loads((run_dir / "config.json").read_text())["train"]
         for key in ("dataset", "algo", "adversary", "alpha", "eps", "seeds", "seed", "batch_size", "eval_every", "set",
                     "weights_dtype", "profile"):
-            if _jsonable(getattr(cfg, key)) != saved.get(key, _jsonable(getattr(TrainConfig, key))):
-                raise ValueError(f"--resume: {key} differs from the saved run ({saved[key]!r})")
+            before = saved.get(key, _jsonable(getattr(TrainConfig, key)))
+            if _jsonable(getattr(cfg, key)) != before:
+                raise ValueError(f"--resume: {key} differs from the saved run ({before!r})")
         states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))
         step = int(saved_step)
         history = [r for r in _read_jsonl(run_dir / "metrics.jsonl") if r["step"] <= step]
@@ -346,7 +356,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                     f"the last good checkpoint (step {step}) is in {ckpt_dir}")
             states, keys, step = new_states, new_keys, step + n
             # scored as the agent files will store them, so the committed files reproduce these numbers
-            means, stds = evaluate_states(cfg.algo, acfg, stored_states(states, cfg.weights_dtype), cfg.seeds,
+            means, stds = evaluate_states(cfg.algo, acfg, stored_actors(states, cfg.weights_dtype), cfg.seeds,
                                           ds.env_id, cfg.eval_episodes,
                                           eval_seed=cfg.seed * 1_000_003 + step, ref=ref)
             scores = means
@@ -368,7 +378,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     finally:
         bar.close()
         writer.close()
-    save_agents(run_dir, states, cfg)
+    save_agents(run_dir, states, cfg.seed, cfg.weights_dtype, cfg.save_critic)
     plot_learning_curve(history, run_dir / "learning_curve.png", title=f"{cfg.algo}{' + RAORL' if cfg.adversary else ''} on {ds.name}")
     return TrainResult(run_dir=run_dir, step=step, scores=np.asarray(scores), history=history)
 
@@ -472,8 +482,8 @@ def load_run(run_dir: str | Path) -> TrainedRun:
     template, _ = _template(algo, acfg, config["obs_dim"], config["act_dim"], len(seeds))
     per_seed, has_critic = [], True
     for k, seed in enumerate(seeds):
-        path = agent_path(run_dir, seed)
         w = read_agent(run_dir, seed, config, acfg.normalize_states)
+        path = agent_path(run_dir, seed) if agent_path(run_dir, seed).exists() else legacy_actor_path(run_dir, seed)
         base = slice_seed(template, k)
         _check_shapes(path, "actor", w.actor, base.actor)
         critic = base.critic

@@ -53,21 +53,19 @@ class TuningArgs:
 
 def read_cells(results_dir: Path) -> list[Cell]:
     """Every trial under ``results_dir`` with at least LAST_EVALS evaluations."""
+    from raorl.report import find_runs
+
     cells = []
-    for cfg_path in sorted(Path(results_dir).rglob("config.json")):
-        run = cfg_path.parent
-        metrics = run / "metrics.jsonl"
-        if not metrics.exists():
-            continue
-        cfg = json.loads(cfg_path.read_text())
-        rows = [json.loads(line) for line in metrics.read_text().splitlines() if line.strip()]
+    for run in find_runs(Path(results_dir)):
+        rows = run.history
         steps = sorted({int(r["step"]) for r in rows})
         if len(steps) < LAST_EVALS:
             continue
+        algo = json.loads((run.run_dir / "config.json").read_text())["algo"]
         last = [r["score_mean"] for r in rows if int(r["step"]) in steps[-LAST_EVALS:]]
         final = [r["score_mean"] for r in rows if int(r["step"]) == steps[-1]]
-        cells.append(Cell(cfg["dataset"], float(cfg["algo"]["actor_bc"]), float(cfg["algo"]["critic_bc"]),
-                          float(np.mean(last)), float(np.mean(final)), steps[-1], (run / "DONE").exists()))
+        cells.append(Cell(run.dataset, float(algo["actor_bc"]), float(algo["critic_bc"]), float(np.mean(last)),
+                          float(np.mean(final)), steps[-1], (run.run_dir / "DONE").exists()))
     return cells
 
 
