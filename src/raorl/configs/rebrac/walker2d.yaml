@@ -15,3 +15,4 @@ profiles:
     levels:
       medium: {actor_bc: 0.1}
       medium-replay: {actor_bc: 0.1}
+      medium-expert: {actor_bc: 0.1}
