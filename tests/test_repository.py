@@ -40,7 +40,11 @@ def test_wheel_packages_exactly_the_checkpoints_the_builds_read() -> None:
     package_data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["raorl"]
     listed = {p for p in package_data if p.startswith("assets/behaviour/") and p.endswith(".safetensors")}
     wanted = set()
-    for family in ("hopper", "halfcheetah", "walker2d"):
+    from raorl.data.behaviour import default_asset_dir
+
+    # the three MuJoCo families always ship; AntMaze once its goal-reaching ant is trained
+    families = ["hopper", "halfcheetah", "walker2d"] + [f for f in ("antmaze",) if (default_asset_dir(f) / "manifest.json").exists()]
+    for family in families:
         manifest = load_manifest(family)
         files = packaged_checkpoints(manifest)
         assert json.loads(manifest.path.read_text())["packaged"] == files  # the manifest says which are packaged

@@ -12,7 +12,7 @@ import pytest
 
 from raorl.checkpoint import file_sha256
 from raorl.data.behaviour import SACConfig, finish_behaviour, init_sac, sac_update_chunk, train_behaviour
-from raorl.data.build import build_dataset, load_manifest
+from raorl.data.build import build_dataset, load_manifest, packaged_checkpoints
 
 OBS, ACT = 11, 3
 
@@ -62,6 +62,9 @@ def test_tiny_run_checkpoints_resumes_and_finishes(tmp_path: Path, monkeypatch: 
     assert [c["step"] for c in more["checkpoints"]] == [0, 200, 400, 600]
     assert more["checkpoints"][:3] == first
     assert more["config"]["total_steps"] == 600 and load_manifest("hopper", assets).complete
+    # a finished run names the checkpoints the builds read (what the wheel ships)
+    assert more["packaged"] == packaged_checkpoints(load_manifest("hopper", assets))
+    assert set(more["packaged"]) <= {c["file"] for c in more["checkpoints"]} and "actor_0000000.safetensors" in more["packaged"]
 
     # planned longer than it ran, then declared final: datasets built from it say so, and
     # training refuses to go on
@@ -71,8 +74,10 @@ def test_tiny_run_checkpoints_resumes_and_finishes(tmp_path: Path, monkeypatch: 
     assert not load_manifest("hopper", assets).complete
     with pytest.raises(ValueError, match="give the reason"):
         finish_behaviour("hopper", " ", asset_dir=assets)
-    finish_behaviour("hopper", "expert target reached", asset_dir=assets)
-    assert load_manifest("hopper", assets).complete
+    planned.pop("packaged")
+    (assets / "manifest.json").write_text(json.dumps(planned))
+    finished = finish_behaviour("hopper", "expert target reached", asset_dir=assets)
+    assert load_manifest("hopper", assets).complete and finished["packaged"] == more["packaged"]
     with pytest.raises(ValueError, match=r"field finished says training ended at step 600 \(expert target reached\)"):
         train_behaviour(SACConfig(**{**TINY.__dict__, "total_steps": 800}), asset_dir=assets, state_dir=state)
     root = tmp_path / "minari"

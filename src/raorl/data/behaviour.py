@@ -253,6 +253,17 @@ def _write_manifest(asset_dir: Path, manifest: dict[str, Any]) -> None:
     atomic_write_bytes(asset_dir / "manifest.json", json.dumps(manifest, indent=1).encode())
 
 
+def _record_packaged(asset_dir: Path, family: str) -> dict[str, Any]:
+    """Write the manifest's ``packaged`` list (the checkpoints some dataset build reads, which the wheel
+    ships: pyproject.toml's package-data names the same files) once the checkpoints are final."""
+    from raorl.data.build.manifest import load_manifest, packaged_checkpoints  # it imports this module
+
+    manifest = json.loads((asset_dir / "manifest.json").read_text())
+    manifest["packaged"] = packaged_checkpoints(load_manifest(family, asset_dir))
+    _write_manifest(asset_dir, manifest)
+    return manifest
+
+
 FINISHED_KEY = "finished"
 """Manifest field saying training was ended before ``config.total_steps`` on purpose (see finish_behaviour)."""
 
@@ -275,7 +286,7 @@ def finish_behaviour(task: str, reason: str, asset_dir: Path | None = None) -> d
     manifest[FINISHED_KEY] = {"step": max(c["step"] for c in manifest["checkpoints"]), "reason": reason.strip(),
                               "time": time.time()}
     _write_manifest(path.parent, manifest)
-    return manifest
+    return _record_packaged(path.parent, task_info(task).family)
 
 
 def train_behaviour(
@@ -382,4 +393,6 @@ def train_behaviour(
         if step % cfg.state_every == 0 or step == cfg.total_steps:
             save_training_state(step)
     env.close()
+    if step % cfg.checkpoint_every == 0:  # the last checkpoint is saved: the shipped set is final
+        manifest = _record_packaged(asset_dir, info.family)
     return manifest

@@ -21,8 +21,8 @@ from raorl.data.antmaze.build import EpisodeTask, build_antmaze_dataset, episode
 from raorl.data.antmaze.planner import waypoint
 from raorl.data.antmaze.summary import relabel
 from raorl.data.behaviour import SACConfig, default_asset_dir, train_behaviour
-from raorl.data.build import list_datasets
-from raorl.data.registry import REF_SCORES, antmaze_env_id
+from raorl.data.build import goal_reaching_checkpoint, list_datasets, load_manifest, packaged_checkpoints, write_datasets_doc
+from raorl.data.registry import ANTMAZE_LEVELS, REF_SCORES, antmaze_env_id
 from raorl.envs.antmaze import AntMaze
 from raorl.envs.goal_ant import GOAL_NORM, goal_input
 from raorl.envs.maze import MAZES, Frame
@@ -45,6 +45,10 @@ def test_behaviour_policy_trains_on_the_goal_reaching_ant(assets: Path) -> None:
     assert manifest["env_id"] == "raorl/GoalAnt-v0" and (manifest["obs_dim"], manifest["act_dim"]) == (29, 8)
     assert (manifest["ref_min_score"], manifest["ref_max_score"]) == REF_SCORES["ant"]
     assert [c["step"] for c in manifest["checkpoints"]] == [0, 100, 200]
+    best = max(manifest["checkpoints"], key=lambda c: (c["return_mean"], -c["step"]))
+    loaded = load_manifest("antmaze", assets)
+    assert goal_reaching_checkpoint(loaded).step == best["step"]
+    assert packaged_checkpoints(loaded) == [best["file"]]  # the wheel ships only the actor the builds roll out
 
 
 def test_goal_input_and_the_goal_reaching_ant() -> None:
@@ -105,6 +109,14 @@ def test_tiny_build_through_the_cli(tiny_budget: Path, isolated_roots: Path, cap
     assert f"success       {100 * meta['success_rate']:.1f}% of episodes" in capsys.readouterr().out
     entry = {e.dataset_id: e for e in list_datasets()}[dataset_id]
     assert entry.present and entry.n_transitions == 300
+    doc = write_datasets_doc(isolated_roots / "datasets.md", small=True, root=isolated_roots / "minari").read_text()
+    rows = [line.split(" | ") for line in doc.splitlines() if line.startswith("| `raorl/antmaze/")]
+    assert [r[0] for r in rows] == [f"| `raorl/antmaze/{level}-small-v0`" for level in ANTMAZE_LEVELS]
+    built = rows[0]
+    assert built[1:3] == ["300", "2"] and built[3] == f"{100 * meta['success_rate']:.1f}%"
+    assert built[4] == f"{100 * meta['commanded_success_rate']:.1f}%" and built[5] == f"{100 * meta['coverage']:.1f}%"
+    assert built[6:] == ["1,000,000", f"{meta['checkpoint']['step']:,} |"]
+    assert all(r[1] == "not built" for r in rows[1:])
 
 
 def test_same_seed_same_data_and_random_starts(tiny_budget: Path, tmp_path: Path) -> None:

@@ -41,7 +41,7 @@ from tqdm import tqdm
 from raorl.data.antmaze.planner import waypoint
 from raorl.data.antmaze.summary import coverage, relabel, success_rate
 from raorl.data.behaviour import default_asset_dir
-from raorl.data.build.manifest import Checkpoint, load_checkpoint, load_manifest, select_policies
+from raorl.data.build.manifest import Checkpoint, goal_reaching_checkpoint, load_checkpoint, load_manifest
 from raorl.data.build.minari_writer import episode_summary, refuse_existing, write_minari
 from raorl.data.build.rollout import MAX_LANES, Episode, sample_actions
 from raorl.data.minari_io import minari_root
@@ -150,7 +150,7 @@ def collect(level: str, params: Any, act_dim: int, hidden_dims: tuple[int, ...],
 def behaviour_actor(asset_dir: Path | None) -> tuple[Any, Checkpoint, Any]:
     """(actor params, checkpoint, manifest) of the best shipped goal-reaching checkpoint, its sha256 checked."""
     manifest = load_manifest("antmaze", asset_dir)
-    _, best = select_policies(manifest.checkpoints)
+    best = goal_reaching_checkpoint(manifest)
     return load_checkpoint(manifest, best), best, manifest
 
 

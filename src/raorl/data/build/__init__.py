@@ -41,6 +41,7 @@ from raorl.data.build.manifest import (
     BehaviourManifest,
     Checkpoint,
     Segment,
+    goal_reaching_checkpoint,
     load_checkpoint,
     load_manifest,
     packaged_checkpoints,
@@ -64,7 +65,7 @@ from raorl.evaluation import normalized_score
 __all__ = [
     "ALGORITHM_NAME", "D4RL_EPISODES", "D4RL_TRANSITIONS", "FULL_STEPS", "MAX_LANES", "SMALL_DIVISOR",
     "BehaviourManifest", "Checkpoint", "DatasetEntry", "Episode", "Segment", "build_dataset", "episode_summary",
-    "format_dataset_list", "is_local_id", "list_datasets", "load_manifest", "local_ids", "packaged_checkpoints",
+    "format_dataset_list", "goal_reaching_checkpoint", "is_local_id", "list_datasets", "load_manifest", "local_ids", "packaged_checkpoints",
     "plan_segments", "rollout", "select_policies", "write_datasets_doc",
 ]
 

@@ -9,7 +9,7 @@ import minari
 from raorl.data.build.manifest import load_manifest
 from raorl.data.build.minari_writer import minari_root_at
 from raorl.data.minari_io import minari_root
-from raorl.data.registry import LEVELS, LOCAL_TASKS, SMALL_SUFFIX
+from raorl.data.registry import ANTMAZE_LEVELS, LEVELS, LOCAL_TASKS, SMALL_SUFFIX
 
 D4RL_EPISODES: dict[tuple[str, str], int] = {
     ("hopper", "random"): 45_240, ("hopper", "medium"): 2_187, ("hopper", "expert"): 1_028,
@@ -26,6 +26,11 @@ D4RL_TRANSITIONS: dict[str, int] = {"random": 1_000_000, "medium": 1_000_000, "e
                                     "medium-expert": 2_000_000}
 """Collection budgets of D4RL's generation commands (``--num_data=1000000``; medium-expert is
 medium + expert); D4RL does not state a figure for medium-replay that we could verify."""
+
+
+D4RL_ANTMAZE_TRANSITIONS = 1_000_000
+"""Collection budget of D4RL's ``scripts/generation/generate_ant_maze_datasets.py`` (``--num_samples``
+default), which also cuts an episode after 1,001 steps (``ts >= max_episode_steps`` with the default 1000)."""
 
 
 def _fmt(value: float | int | None, spec: str = ",.1f") -> str:
@@ -113,7 +118,47 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
         state = "training finished" if complete else \
             "SAC training not finished: medium and expert may change once it is; rebuild with --overwrite"
         lines.append(f"- {family} ({', '.join(levels)}): seed {seed}, checkpoints up to step {last:,} ({state}).")
+    lines += _antmaze_lines(present, suffix)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _pct(value: float | None) -> str:
+    return "n/a" if value is None else f"{100 * value:.1f}%"
+
+
+def _antmaze_lines(present: dict, suffix: str) -> list[str]:
+    """The AntMaze table: size, success (on the evaluation goal and on the commanded goals) and coverage."""
+    lines = [
+        "",
+        "## AntMaze",
+        "",
+        "`raorl/antmaze/<level>" + suffix + "-v0` follow D4RL's AntMaze recipe (raorl.data.antmaze.build): one"
+        " goal-reaching SAC ant (the best checkpoint of `raorl behaviour train antmaze`) steered by a waypoint"
+        " planner over the maze's cells, episodes of 1,000 steps with N(0, 0.2^2) action noise, umaze from its"
+        " fixed start to its fixed goal, play between D4RL's hand-picked goal cells, diverse between random"
+        " cells; rewards are relabelled to the evaluation goal (1 within 0.5 m). Success = share of episodes"
+        " that touch the evaluation goal (what the reward sees) or the goal the planner was steering to;"
+        " coverage = share of the maze's free cells the data visits. D4RL does not publish either figure for its"
+        " files; its generation script collects 1,000,000 transitions in episodes of 1,001 steps.",
+        "",
+        "| dataset | transitions | episodes | success (evaluation goal) | success (commanded goal) | maze coverage"
+        " | D4RL v2 transitions | behaviour checkpoint (step) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    d4rl = _fmt(D4RL_ANTMAZE_TRANSITIONS, ",d")
+    for level in ANTMAZE_LEVELS:
+        dataset_id = f"raorl/antmaze/{level}{suffix}-v0"
+        info = present.get(dataset_id, {}).get("raorl")
+        if not info:
+            lines.append(f"| `{dataset_id}` | not built | | | | | {d4rl} | |")
+            continue
+        s = info["summary"]
+        lines.append(
+            f"| `{dataset_id}` | {s['n_transitions']:,} | {s['n_episodes']:,} | {_pct(info.get('success_rate'))}"
+            f" | {_pct(info.get('commanded_success_rate'))} | {_pct(info.get('coverage'))} | {d4rl}"
+            f" | {info['checkpoint']['step']:,} |"
+        )
+    return lines

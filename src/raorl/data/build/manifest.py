@@ -142,11 +142,20 @@ class Segment:
     """Environment steps recorded; the last episode is cut (and marked truncated) to fit."""
 
 
+def goal_reaching_checkpoint(manifest: BehaviourManifest) -> Checkpoint:
+    """The actor every AntMaze level rolls out (raorl.data.antmaze.build): the best-evaluated checkpoint,
+    D4RL's expert rule (:func:`select_policies`)."""
+    return select_policies(manifest.checkpoints)[1]
+
+
 def packaged_checkpoints(manifest: BehaviourManifest) -> list[str]:
     """The actor files some dataset build reads (every level, full and -small), in step order: what the wheel
     ships and what the manifest's ``packaged`` list names; the other checkpoints stay in git history."""
-    used = {seg.checkpoint.file for level in LEVELS for small in (False, True)
-            for seg in plan_segments(level, manifest, small)}
+    if manifest.family == "antmaze":
+        used = {goal_reaching_checkpoint(manifest).file}
+    else:
+        used = {seg.checkpoint.file for level in LEVELS for small in (False, True)
+                for seg in plan_segments(level, manifest, small)}
     return [c.file for c in manifest.checkpoints if c.file in used]
 
 
