@@ -136,7 +136,7 @@ def test_shipped_cpu_protocol() -> None:
 def test_shipped_robustness_keys_match_the_committed_trials() -> None:
     """A finished trial records the keys of the robustness sweeps it ran; a change to how a sweep is
     declared must keep those keys, or every committed trial would be evaluated again."""
-    repo = Path(__file__).resolve().parents[1]
+    repo = Path(__file__).resolve().parents[2]
     done = repo / "results" / "cpu_protocol" / "trials" / "hopper-medium-expert-v0__rebrac__raorl__s0" / "DONE"
     if not done.is_file():
         pytest.skip(f"{done} is not in this checkout")
@@ -155,7 +155,7 @@ def test_spec_file_reads_back_as_the_same_spec(tmp_path: Path) -> None:
 
 def test_committed_spec_file_gives_the_shipped_trials() -> None:
     """A sweep's sweep.json, written by an older version, must still expand to the same trials."""
-    committed = Path(__file__).resolve().parents[1] / "results" / "cpu_protocol" / "sweep.json"
+    committed = Path(__file__).resolve().parents[2] / "results" / "cpu_protocol" / "sweep.json"
     if not committed.is_file():
         pytest.skip(f"{committed} is not in this checkout")
     old, shipped = expand_grid(load_sweep_spec(committed)), expand_grid(load_sweep_spec("cpu_protocol"))
