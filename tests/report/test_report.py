@@ -129,7 +129,18 @@ def test_robustness_table_with_paper_column(results: Path) -> None:
     low, high = (float(v) for v in area[1][len("90.0 ["):-1].split(", "))
     assert 89.5 <= low < 90.0 < high <= 90.5
     assert "episodes per point and seed: 2" in text[text.index(heading):]
+    assert "Budget: 100 updates, batch 256, 3 seeds." in text[text.index(heading):]
     assert results / "report" / "robustness" / "hopper-medium-expert-v0.png" in paths
+
+
+def test_robustness_budget_counts_only_the_seeds_with_results(results: Path) -> None:
+    # a fourth ReBRAC seed has trained but has no robustness results yet (its sweeps still to run)
+    write_run(results, "me__rebrac__base_s3", ME, "rebrac", False, [0.0, 0.0, 0.0, 99.0])
+    make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    assert "4 seeds (ReBRAC)" in text[text.index("## Table 1"):]  # the training table counts it
+    section = text[text.index(f"## Robustness: {ME}, min_q (first order)"):]
+    assert section.split("\n\n")[1].startswith("Budget: 100 updates, batch 256, 3 seeds.")
 
 
 def test_claims_are_computed_from_the_data(results: Path) -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -221,11 +223,18 @@ def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, 
             rows.append([OFF_NOMINAL, *map(_off_nominal, map(curves.get, methods)), *([DASH] if paper_col else [])])
         if len(xs) > 1:
             rows.append([AREA, *map(_area, map(curves.get, methods)), *([DASH] if paper_col else [])])
-        cells = [(m, scores[(dataset, m)]) for m in methods if (dataset, m) in scores]
+        cells = [(m, _evaluated(scores[(dataset, m)], curves[m])) for m in methods if (dataset, m) in scores]
         eps_note = f"episodes per point and seed: {', '.join(str(e) for e in sorted(episodes[(dataset, label)]))}"
         out += [f"## Robustness: {dataset}, {label}", "", f"{budget_line(cells) if cells else ''} Normalised score, "
                 f"mean ± std over seeds; {eps_note}. {AREA_NOTE}".strip(), "", *table(header, rows), ""]
     return out
+
+
+def _evaluated(score: Score, curve: Curve) -> Score:
+    """``score`` restricted to the seeds the curve has results for: a seed still training, or not yet
+    through its robustness sweeps, is not counted in the table's budget line."""
+    seeds = {seed for at in curve.points.values() for _, seed in at}
+    return dataclasses.replace(score, per_seed={s: v for s, v in score.per_seed.items() if s in seeds})
 
 
 AREA = "area"
