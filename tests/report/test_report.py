@@ -143,6 +143,20 @@ def test_robustness_budget_counts_only_the_seeds_with_results(results: Path) -> 
     assert section.split("\n\n")[1].startswith("Budget: 100 updates, batch 256, 3 seeds.")
 
 
+def test_claims_and_statistics_leave_out_seeds_still_training(results: Path) -> None:
+    def compared() -> str:
+        make_report(results)
+        text = (results / "report" / "report.md").read_text()
+        return text[text.index("## Claims"):text.index("## Table 1")] + text[text.index("## Statistics"):text.index("## Robustness")]
+
+    before = compared()
+    # a fourth RAORL seed (and a rerun of seeds 0-2) at half of its 200 configured updates
+    write_run(results, "me__rebrac__raorl_more", ME, "rebrac", True, [0.0] * 4, steps=200, last_step=100)
+    assert compared() == before
+    text = (results / "report" / "report.md").read_text()
+    assert row_of(text, ME, "## Table 1")[1].endswith("*")  # Table 1 still shows the cell, marked as training
+
+
 def test_claims_are_computed_from_the_data(results: Path) -> None:
     make_report(results)
     text = (results / "report" / "report.md").read_text()

@@ -82,7 +82,8 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     curve_pngs, robustness_pngs = learning_curves(runs, out), robustness_figures(pairs, out)
     figures = curve_pngs + robustness_pngs
     # the sections the README block shares with report.md, computed once
-    comparisons = score_comparisons(scores)  # their bootstraps are drawn once, for the claims and the statistics
+    # their bootstraps are drawn once, for the claims and the statistics; seeds still training are left out
+    comparisons = score_comparisons(final_scores(runs, finished_only=True))
     summary = [*progress(results_dir), *claims(comparisons, pairs), *table1(scores), *ablation(scores)]
     details = statistics(comparisons)
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",

@@ -78,8 +78,11 @@ class Score:
         return float(np.std(list(self.per_seed.values())))
 
 
-def final_scores(runs: Iterable[Run]) -> dict[tuple[str, Method], Score]:
-    """(dataset, method) -> final normalised score of each seed (the last evaluation of the seed)."""
+def final_scores(runs: Iterable[Run], finished_only: bool = False) -> dict[tuple[str, Method], Score]:
+    """(dataset, method) -> final normalised score of each seed (the last evaluation of the seed).
+
+    ``finished_only`` leaves out seeds that have not reached their run's configured updates (a trial
+    still training): the claims and statistics compare final scores only."""
     cells: dict[tuple[str, Method], list[Run]] = {}
     for run in runs:
         cells.setdefault((run.dataset, run.method), []).append(run)
@@ -89,6 +92,8 @@ def final_scores(runs: Iterable[Run]) -> dict[tuple[str, Method], Score]:
         complete = True
         for run in group:
             for seed, (step, score) in run.final.items():
+                if finished_only and step < run.steps:
+                    continue
                 per_seed[seed] = score
                 complete &= step >= run.steps
         if per_seed:
