@@ -49,6 +49,7 @@ def test_behaviour_policy_trains_on_the_goal_reaching_ant(assets: Path) -> None:
     loaded = load_manifest("antmaze", assets)
     assert goal_reaching_checkpoint(loaded).step == best["step"]
     assert packaged_checkpoints(loaded) == [best["file"]]  # the wheel ships only the actor the builds roll out
+    assert manifest["packaged"] == [best["file"]]  # recorded when training ended
 
 
 def test_goal_input_and_the_goal_reaching_ant() -> None:
