@@ -42,8 +42,9 @@ def test_wheel_packages_exactly_the_checkpoints_the_builds_read() -> None:
     wanted = set()
     from raorl.data.behaviour import default_asset_dir
 
-    # the three MuJoCo families always ship; AntMaze once its goal-reaching ant is trained
-    families = ["hopper", "halfcheetah", "walker2d"] + [f for f in ("antmaze",) if (default_asset_dir(f) / "manifest.json").exists()]
+    families = ["hopper", "halfcheetah", "walker2d"]
+    if (default_asset_dir("antmaze") / "manifest.json").exists():  # ships once its goal-reaching ant is trained
+        families.append("antmaze")
     for family in families:
         manifest = load_manifest(family)
         files = packaged_checkpoints(manifest)

@@ -28,7 +28,6 @@ RECORDED = {
 }
 
 
-
 def _has_avx512() -> bool:
     try:
         with open("/proc/cpuinfo") as f:

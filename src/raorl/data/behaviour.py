@@ -253,15 +253,12 @@ def _write_manifest(asset_dir: Path, manifest: dict[str, Any]) -> None:
     atomic_write_bytes(asset_dir / "manifest.json", json.dumps(manifest, indent=1).encode())
 
 
-def _record_packaged(asset_dir: Path, family: str) -> dict[str, Any]:
-    """Write the manifest's ``packaged`` list (the checkpoints some dataset build reads, which the wheel
-    ships: pyproject.toml's package-data names the same files) once the checkpoints are final."""
+def _packaged(asset_dir: Path, family: str) -> list[str]:
+    """The manifest's ``packaged`` list once the checkpoints are final: the ones some dataset build reads,
+    which the wheel ships (pyproject.toml's package-data names the same files)."""
     from raorl.data.build.manifest import load_manifest, packaged_checkpoints  # it imports this module
 
-    manifest = json.loads((asset_dir / "manifest.json").read_text())
-    manifest["packaged"] = packaged_checkpoints(load_manifest(family, asset_dir))
-    _write_manifest(asset_dir, manifest)
-    return manifest
+    return packaged_checkpoints(load_manifest(family, asset_dir))
 
 
 FINISHED_KEY = "finished"
@@ -285,8 +282,9 @@ def finish_behaviour(task: str, reason: str, asset_dir: Path | None = None) -> d
         raise ValueError(f"{path}: field checkpoints is empty; nothing to finish")
     manifest[FINISHED_KEY] = {"step": max(c["step"] for c in manifest["checkpoints"]), "reason": reason.strip(),
                               "time": time.time()}
+    manifest["packaged"] = _packaged(path.parent, task_info(task).family)
     _write_manifest(path.parent, manifest)
-    return _record_packaged(path.parent, task_info(task).family)
+    return manifest
 
 
 def train_behaviour(
@@ -394,5 +392,6 @@ def train_behaviour(
             save_training_state(step)
     env.close()
     if step % cfg.checkpoint_every == 0:  # the last checkpoint is saved: the shipped set is final
-        manifest = _record_packaged(asset_dir, info.family)
+        manifest["packaged"] = _packaged(asset_dir, info.family)
+        _write_manifest(asset_dir, manifest)
     return manifest

@@ -131,24 +131,27 @@ def _pct(value: float | None) -> str:
 
 def _antmaze_lines(present: dict, suffix: str) -> list[str]:
     """The AntMaze table: size, success (on the evaluation goal and on the commanded goals) and coverage."""
+    from raorl.data.antmaze.build import ACTION_NOISE, EPISODE_STEPS  # it imports this package
+
+    d4rl = _fmt(D4RL_ANTMAZE_TRANSITIONS, ",d")
     lines = [
         "",
         "## AntMaze",
         "",
         "`raorl/antmaze/<level>" + suffix + "-v0` follow D4RL's AntMaze recipe (raorl.data.antmaze.build): one"
         " goal-reaching SAC ant (the best checkpoint of `raorl behaviour train antmaze`) steered by a waypoint"
-        " planner over the maze's cells, episodes of 1,000 steps with N(0, 0.2^2) action noise, umaze from its"
+        f" planner over the maze's cells, episodes of {EPISODE_STEPS:,} steps with N(0, {ACTION_NOISE}^2) action"
+        " noise, umaze from its"
         " fixed start to its fixed goal, play between D4RL's hand-picked goal cells, diverse between random"
         " cells; rewards are relabelled to the evaluation goal (1 within 0.5 m). Success = share of episodes"
         " that touch the evaluation goal (what the reward sees) or the goal the planner was steering to;"
         " coverage = share of the maze's free cells the data visits. D4RL does not publish either figure for its"
-        " files; its generation script collects 1,000,000 transitions in episodes of 1,001 steps.",
+        f" files; its generation script collects {d4rl} transitions in episodes of 1,001 steps.",
         "",
         "| dataset | transitions | episodes | success (evaluation goal) | success (commanded goal) | maze coverage"
         " | D4RL v2 transitions | behaviour checkpoint (step) |",
         "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
-    d4rl = _fmt(D4RL_ANTMAZE_TRANSITIONS, ",d")
     for level in ANTMAZE_LEVELS:
         dataset_id = f"raorl/antmaze/{level}{suffix}-v0"
         info = present.get(dataset_id, {}).get("raorl")
