@@ -111,25 +111,6 @@ def test_eval_command(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureF
     assert "mean over seeds" in capsys.readouterr().out
 
 
-def test_bad_flag_value_names_the_option_and_the_value(capsys: pytest.CaptureFixture,
-                                                       monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("COLUMNS", "200")  # tyro's error box on one row per message
-    assert main(["train", "--steps", "abc"]) == 2
-    assert "Error parsing --steps: invalid literal for int() with base 10: 'abc'" in capsys.readouterr().err
-    # a value the config's rules refuse: the same box, with the field and the value
-    assert main(["train", "--alpha", "1.5"]) == 2
-    assert "field alpha: Input should be less than or equal to 1 (got 1.5)" in capsys.readouterr().err
-
-
-def test_unknown_command_lists_the_commands(capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("COLUMNS", "200")
-    assert main(["trian"]) == 2
-    assert "Available subcommands: train, eval, export, robustness, sweep" in capsys.readouterr().err
-    assert main([]) == 0 and main(["data", "--help"]) == 0
-    out = capsys.readouterr().out
-    assert "• train" in out and "• info" in out and "usage: raorl data" in out
-
-
 def test_bad_override_is_one_line(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     rc = main(["train", "--dataset", str(hopper_hdf5), "--set", "actor_bc=-1", "--out", str(tmp_path / "x")])
     assert rc == 2

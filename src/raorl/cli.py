@@ -1,10 +1,13 @@
 """The ``raorl`` command: argument parsing and printing only; every command calls a library function.
 
-Each command is a config dataclass; tyro turns them into subcommands (``raorl data info``: a group
-of its own), writes every ``--help`` from their docstrings, and reports an unknown command, a bad
+Each command is a config dataclass of :mod:`raorl.commands`; tyro turns them into subcommands
+(``raorl data info``: a group of its own), writes every ``--help`` from their docstrings, and reports an unknown command, a bad
 flag or a value its config's rules refuse in its own error box (exit code 2). Errors a user can
 cause once the command runs (a bad dataset, a missing run directory) are printed as one line
 ``raorl: error: ...`` with exit code 2, never as a traceback.
+
+Those dataclasses import no numerical library, so parsing (and ``--help``) takes a fraction of a
+second; each command imports the library it runs (JAX, Gymnasium, matplotlib) only once chosen.
 """
 
 from __future__ import annotations
@@ -13,83 +16,21 @@ import dataclasses
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Union
 
 import tyro
 
-from raorl.validation import RULES, AtLeastOne, check_fields
-
-Pos = tyro.conf.Positional
-
-
-@dataclass(frozen=True)
-class EvalArgs:
-    """Re-evaluate every seed of a trained run in its Gymnasium task."""
-
-    __pydantic_config__ = RULES
-
-    run_dir: Pos[Path]
-    """Run directory written by `raorl train`."""
-    episodes: AtLeastOne = 10
-    """Episodes per seed."""
-    seed: int = 12345
-    """Seed of the first evaluation episode."""
-
-    def __post_init__(self) -> None:
-        check_fields(self)
+from raorl.commands.behaviour import BehaviourFinishArgs, SACConfig
+from raorl.commands.data import DataBuildArgs, DataDocArgs, DataInfoArgs, DataListArgs
+from raorl.commands.report import ReportArgs
+from raorl.commands.robustness import RobustnessArgs
+from raorl.commands.runs import EvalArgs, ExportArgs, UpgradeArgs
+from raorl.commands.sweep import SweepArgs
+from raorl.commands.train import TrainConfig
+from raorl.commands.tuning import TuningArgs
 
 
-@dataclass(frozen=True)
-class ExportArgs:
-    """Export each seed's actor to a file that runs with numpy alone (npz) or onnxruntime (onnx)."""
-
-    run_dir: Pos[Path]
-    """Run directory written by `raorl train`."""
-    format: Literal["npz", "onnx"] = "npz"
-    """Output format."""
-    out: Path | None = None
-    """Output directory; default RUN_DIR/export."""
-
-
-@dataclass(frozen=True)
-class DataInfoArgs:
-    """Print transitions, episodes, sizes, returns and the state-difference scale of a dataset."""
-
-    name: Pos[str]
-    """Dataset id or path (raorl/hopper/medium-v0, hopper-medium-v2, a .hdf5 file, a Minari id)."""
-    download: bool = False
-    """Let Minari download a remote dataset first (needs a network)."""
-
-
-@dataclass(frozen=True)
-class DataListArgs:
-    """List every known dataset id and whether it is present locally."""
-
-
-@dataclass(frozen=True)
-class DataBuildArgs:
-    """Build a raorl/<task>/<level>-v0 dataset from the shipped behaviour policies (Minari format)."""
-
-    dataset_id: Pos[str]
-    """Id to build, e.g. raorl/hopper/medium-v0 or raorl/hopper/medium-small-v0."""
-    seed: int = 0
-    """Seed of resets and action noise; the same id and seed give the same dataset."""
-    overwrite: bool = False
-    """Rebuild even if the dataset exists."""
-
-
-@dataclass(frozen=True)
-class DataDocArgs:
-    """Regenerate docs/datasets.md: our datasets beside D4RL's published figures."""
-
-    out: Path = Path("docs/datasets.md")
-    """Markdown file to write."""
-    small: bool = False
-    """Document the -small variants instead of the full datasets (quick)."""
-
-
-def _cmd_train(args: Any) -> None:
+def _cmd_train(args: TrainConfig) -> None:
     from raorl.train import train
 
     result = train(args)
@@ -142,23 +83,13 @@ def _cmd_data_doc(args: DataDocArgs) -> None:
     print(write_datasets_doc(args.out, small=args.small))
 
 
-def _cmd_behaviour_train(args: Any) -> None:
+def _cmd_behaviour_train(args: SACConfig) -> None:
     from raorl.data.behaviour import train_behaviour
 
     manifest = train_behaviour(args)
     best = max(manifest["checkpoints"], key=lambda c: c["return_mean"])
     print(f"best checkpoint: step {best['step']} return {best['return_mean']:.1f} "
           f"(normalised {best['normalized_mean']:.1f})")
-
-
-@dataclass(frozen=True)
-class BehaviourFinishArgs:
-    """Declare a task's shipped behaviour checkpoints final before the planned number of steps."""
-
-    task: Pos[str]
-    """Task family (hopper, halfcheetah, walker2d)."""
-    reason: str
-    """Why training ends here; recorded in the manifest and shown by every later `behaviour train`."""
 
 
 def _cmd_behaviour_finish(args: BehaviourFinishArgs) -> None:
@@ -168,21 +99,21 @@ def _cmd_behaviour_finish(args: BehaviourFinishArgs) -> None:
     print(f"{args.task}: behaviour training declared finished at step {manifest['finished']['step']}")
 
 
-def _cmd_robustness(args: Any) -> None:
+def _cmd_robustness(args: RobustnessArgs) -> None:
     from raorl.robustness import run_robustness_cli
 
     for line in run_robustness_cli(args):
         print(line)
 
 
-def _cmd_sweep(args: Any) -> None:
+def _cmd_sweep(args: SweepArgs) -> None:
     from raorl.sweep import run_sweep_cli
 
     for line in run_sweep_cli(args):
         print(line)
 
 
-def _cmd_report(args: Any) -> None:
+def _cmd_report(args: ReportArgs) -> None:
     from raorl.report import run_report_cli
 
     for line in run_report_cli(args):
@@ -193,7 +124,7 @@ TUNING_START = "<!-- raorl tuning: start -->"
 TUNING_END = "<!-- raorl tuning: end -->"
 
 
-def _cmd_tuning(args: Any) -> None:
+def _cmd_tuning(args: TuningArgs) -> None:
     from raorl.tuning import profile_yaml, read_cells, table
 
     cells = read_cells(args.results_dir)
@@ -212,7 +143,7 @@ def _cmd_tuning(args: Any) -> None:
         print(f"wrote {args.out}")
 
 
-def _cmd_upgrade(args: Any) -> None:
+def _cmd_upgrade(args: UpgradeArgs) -> None:
     from raorl.run_upgrade import find_old_runs, upgrade_run
 
     runs = find_old_runs(args.runs)
@@ -222,14 +153,6 @@ def _cmd_upgrade(args: Any) -> None:
 
 
 def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
-    from raorl.data.behaviour import SACConfig
-    from raorl.report import ReportArgs
-    from raorl.robustness import RobustnessArgs
-    from raorl.run_upgrade import UpgradeArgs
-    from raorl.sweep import SweepArgs
-    from raorl.train import TrainConfig
-    from raorl.tuning import TuningArgs
-
     return {
         "train": (TrainConfig, _cmd_train),
         "eval": (EvalArgs, _cmd_eval),
@@ -288,8 +211,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     if argv[:2] == ["behaviour", "train"] and len(argv) > 2 and not argv[2].startswith("-"):
         argv = [*argv[:2], "--task", *argv[2:]]  # `raorl behaviour train hopper`
     commands = _commands()
-    from raorl.data import DatasetError
-
     try:
         args = tyro.cli(_cli_type(commands), args=argv, prog="raorl", description=DESCRIPTION)
         while isinstance(args, _Group):
@@ -298,7 +219,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         run(args)
     except SystemExit as e:  # tyro's help (0) and its error box (2)
         return int(e.code or 0)
-    except (DatasetError, ValueError, FileNotFoundError, FileExistsError, KeyError) as e:
+    except (ValueError, FileNotFoundError, FileExistsError, KeyError) as e:  # raorl.data.DatasetError is a ValueError
         msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         print(f"raorl: error: {msg}", file=sys.stderr)
         return 2

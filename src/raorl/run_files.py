@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import jax
 import numpy as np
@@ -26,8 +26,8 @@ from safetensors import SafetensorError, safe_open
 from safetensors.numpy import load_file, save
 
 from raorl.checkpoint import atomic_write_bytes, canonical_header, load_params
+from raorl.commands.train import WeightsDtype
 
-WeightsDtype = Literal["float16", "float32"]
 FORMAT = "raorl-agent-1"
 """Written into every agent file's metadata; readers reject other formats by name."""
 

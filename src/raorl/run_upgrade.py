@@ -20,31 +20,18 @@ from __future__ import annotations
 
 import functools
 import json
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import tyro
 
 from raorl.checkpoint import atomic_write_bytes
-from raorl.run_files import WeightsDtype, legacy_actor_path
+from raorl.commands.train import WeightsDtype
+from raorl.run_files import legacy_actor_path
 
 MAX_STD_MISMATCH = 0.1
 """Largest relative difference of the state std between the dataset on disk and the run's record that
 still counts as the same dataset: a rebuild on another machine or MuJoCo version gives statistically
 equal but not bit-equal rollouts (measured: up to 5.6% on halfcheetah-medium-replay, 0 on hopper)."""
-
-
-@dataclass(frozen=True)
-class UpgradeArgs:
-    """Make run directories of the earlier layout (actor_seed*.safetensors) readable without their training state."""
-
-    runs: tyro.conf.Positional[tuple[Path, ...]]
-    """Run directories, or folders searched for run directories (any depth)."""
-    weights_dtype: WeightsDtype = "float32"
-    """Precision of the agent files; float32 reproduces the logged scores exactly, float16 halves the size."""
-    critic: bool = True
-    """Keep the critic where the training state still holds it."""
 
 
 def find_old_runs(paths: tuple[Path, ...]) -> list[Path]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
 from types import ModuleType
-from typing import Any, Literal
+from typing import Any
 
 import gymnasium as gym
 import jax
@@ -26,77 +26,23 @@ from flax.traverse_util import flatten_dict
 
 from raorl import algos
 from raorl.checkpoint import atomic_write_bytes, load_state, save_state
+from raorl.commands.train import TrainConfig, WeightsDtype
 from raorl.curves import plot_score_curves
-from raorl.algos import Profile
 from raorl.data import Batch, TransitionDataset, load
 from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import normalized_score, run_episodes
 from raorl.run_files import (
     AgentWeights,
-    WeightsDtype,
     agent_path,
     as_stored,
     legacy_actor_path,
     read_agent,
     save_agent,
 )
-from raorl.validation import RULES, AtLeastOne, UnitInterval, check_fields, jsonable
+from raorl.validation import jsonable
 
 STATE_FILE = "state.msgpack"
-
-DEFAULT_DATASET = "raorl/hopper/medium-small-v0"
-"""The embedded default: 100k transitions of the shipped hopper medium policy, built in about a minute."""
-
-
-Algorithm = Literal["rebrac", "td3bc", "iql"]
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    """Train an offline RL agent (optionally with the RAORL relaxed state adversary)."""
-
-    __pydantic_config__ = RULES
-
-    dataset: str = DEFAULT_DATASET
-    """Dataset id or path: raorl/<task>/<level>-v0, a Minari id, a D4RL name or .hdf5 file."""
-    algo: Algorithm = "rebrac"
-    """Base algorithm."""
-    adversary: bool = True
-    """Use the relaxed state adversary (RAORL); --no-adversary trains the base algorithm."""
-    alpha: UnitInterval | None = None
-    """Relaxation weight of the clean target (paper Eq. 7); default from configs/."""
-    eps: UnitInterval | None = None
-    """Adversary radius as a fraction of the mean |s'-s| per dimension; default from configs/."""
-    steps: AtLeastOne = 20_000
-    """Gradient updates per seed (the paper uses 1_000_000; the default is the quick start)."""
-    seeds: AtLeastOne = 1
-    """Number of seeds trained together in one vmapped process."""
-    seed: int = 0
-    """First seed; seed k of the run uses seed + k."""
-    batch_size: AtLeastOne | None = None
-    """Minibatch size; default from configs/ (ReBRAC 1024, or 256 under cpu-60k; TD3+BC and IQL 256)."""
-    eval_every: AtLeastOne = 5_000
-    """Updates between evaluations (and checkpoints)."""
-    eval_episodes: AtLeastOne = 10
-    """Episodes per evaluation (deterministic policy)."""
-    out: Path | None = None
-    """Run directory; default runs/<dataset>-<algo>[-raorl]-<time>."""
-    resume: bool = False
-    """Continue the run in --out from its last checkpoint."""
-    set: tuple[str, ...] = ()
-    """Further algorithm overrides as key=value (e.g. actor_bc=0.01 pgd_steps=5)."""
-    weights_dtype: WeightsDtype = "float16"
-    """Precision of the committed agent files; every evaluation scores the weights as stored."""
-    save_critic: bool = True
-    """Commit the critic beside the actor (the min-Q attack needs it; it is twice the actor's size)."""
-    profile: Profile = "auto"
-    """Hyperparameter set of configs/: d4rl-1m (CORL's, tuned on D4RL at 1M x 1024), cpu-60k (tuned for
-    60k x 256 on the locally built datasets); auto: cpu-60k for raorl/* datasets at <= 200k updates,
-    d4rl-1m otherwise (D4RL and Minari files, the paper's 1M budget)."""
-
-    def __post_init__(self) -> None:
-        check_fields(self)
 
 
 @dataclass

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import tyro
 
 from raorl.data.spec import parse as parse_spec
 
@@ -38,17 +37,6 @@ class Cell:
     """Updates done."""
     done: bool
     """The trial finished (its DONE marker exists)."""
-
-
-@dataclass(frozen=True)
-class TuningArgs:
-    """Score a tuning sweep's trials by the selection rule and print (or write) the grid table."""
-
-    results_dir: tyro.conf.Positional[Path]
-    """The sweep's output directory (e.g. results/rebrac_cpu_tuning)."""
-    out: Path | None = None
-    """Markdown file (e.g. docs/tuning.md): its block between the raorl tuning markers is replaced, or a
-    new file is written; default: print."""
 
 
 def read_cells(results_dir: Path) -> list[Cell]:

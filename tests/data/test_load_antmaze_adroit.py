@@ -19,9 +19,10 @@ from hypothesis import strategies as st
 
 from raorl import cli
 from raorl.data import DatasetError, describe, load
-from raorl.data.antmaze.summary import coverage, relabel, success_rate
+from raorl.data.antmaze.summary import coverage, frame_of, relabel, success_rate
 from raorl.data.d4rl import local_d4rl_names
 from raorl.data.registry import D4RL_URLS
+from raorl.data.spec import parse as parse_spec
 from raorl.envs.antmaze import nominal_goal
 from raorl.envs.maze import MAZES, Frame
 
@@ -175,6 +176,20 @@ def test_relabel_and_summaries_by_hand() -> None:
     np.testing.assert_array_equal(terminals, [True, False, False, False])
     assert success_rate(rewards, np.array([0, 2])) == 0.5
     assert coverage(next_obs[:, :2], GYM_FRAME) == pytest.approx(3 / 7)  # cells (3, 1), (1, 1), (1, 3) of 7
+
+
+@pytest.mark.parametrize("name, maze, d4rl", [
+    ("raorl/antmaze/large-play-v0", "large", True),
+    ("antmaze-medium-diverse-v2", "medium", True),
+    ("Ant_maze_u-maze_noisy_multistart_True_multigoal_True_sparse.hdf5", "umaze", True),
+    ("D4RL/antmaze/umaze-diverse-v1", "umaze", False),
+])
+def test_frame_of_an_antmaze_dataset_is_its_evaluation_frame(name: str, maze: str, d4rl: bool) -> None:
+    spec = parse_spec(name)
+    frame = frame_of(spec)
+    assert frame is not None and frame.maze.name == maze and frame.d4rl is d4rl
+    assert spec.env_id == ("raorl/antmaze-%s-v2" if d4rl else "raorl/antmaze-%s-gymnasium-v2") % maze
+    assert frame_of(parse_spec("raorl/hopper/medium-v0")) is None and frame_of(parse_spec("antmaze.hdf5")) is None
 
 
 def test_minari_antmaze_with_another_evaluation_maze_is_refused(minari_copy) -> None:

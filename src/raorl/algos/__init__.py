@@ -37,13 +37,13 @@ from typing import Any, Literal
 
 from raorl.adversary import AdversaryConfig
 from raorl.algos import iql, rebrac, td3bc
+from raorl.commands.train import Profile
 from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 from raorl.validation import RULES, ConfigError, jsonable, parse, read_yaml, unknown_field
 
 ALGOS: dict[str, types.ModuleType] = {"rebrac": rebrac, "td3bc": td3bc, "iql": iql}
 
-Profile = Literal["auto", "d4rl-1m", "cpu-60k"]
 PROFILES: tuple[str, ...] = typing.get_args(Profile)[1:]
 """Named hyperparameter sets; d4rl-1m is every YAML file's top level, the others its ``profiles`` sections."""
 SectionProfile = Literal[PROFILES[1:]]  # type: ignore[valid-type]

@@ -23,7 +23,6 @@ import dataclasses
 import io
 import json
 import time
-from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -35,44 +34,10 @@ import numpy as np
 import optax
 
 from raorl.checkpoint import atomic_write_bytes, load_state, save_params, save_state
+from raorl.commands.behaviour import SACConfig
 from raorl.data.registry import task_info
 from raorl.evaluation import normalized_score, run_episodes
 from raorl.networks import CriticEnsemble, TanhGaussianActor, tanh_gaussian_sample
-
-
-@dataclass(frozen=True)
-class SACConfig:
-    """Online SAC for behaviour policies (D4RL / rlkit recipe)."""
-
-    task: str = "hopper"
-    """Task family (hopper, halfcheetah, walker2d; antmaze: the goal-reaching ant, raorl.envs.goal_ant)
-    or Gymnasium id (Hopper-v5, ...)."""
-    total_steps: int = 1_000_000
-    """Environment steps (= gradient updates after warm-up)."""
-    seed: int = 0
-    """Seed of networks, replay sampling and environment resets."""
-    hidden_dims: tuple[int, ...] = (256, 256)
-    """Hidden layer widths of actor and both critics."""
-    batch_size: int = 256
-    """Replay minibatch size."""
-    lr: float = 3e-4
-    """Adam learning rate for actor, critics and temperature."""
-    gamma: float = 0.99
-    """Discount factor."""
-    tau: float = 5e-3
-    """Polyak rate of the target critics."""
-    warmup_steps: int = 5000
-    """Steps collected with the initial (random) policy before updates start."""
-    update_every: int = 50
-    """Environment steps between update chunks; each chunk runs this many updates."""
-    checkpoint_every: int = 20_000
-    """Interval at which the actor and its evaluation return are saved (also at step 0)."""
-    eval_episodes: int = 10
-    """Episodes per checkpoint evaluation (stochastic policy, as the datasets are collected)."""
-    state_every: int = 50_000
-    """Interval at which the full resumable training state is written."""
-    buffer_size: int = 1_000_000
-    """Replay capacity (rlkit: 1M, the whole run)."""
 
 
 class SACState(NamedTuple):

@@ -357,13 +357,12 @@ def describe(ds: TransitionDataset) -> str:
                      f"(reference {ds.ref_min_score:g} .. {ds.ref_max_score:g})")
     else:
         lines.append("normalised    n/a (no reference scores)")
-    if ds.env_id is not None:
-        from raorl.data.antmaze.summary import coverage, frame_of_env, success_rate
+    from raorl.data.antmaze.summary import coverage, frame_of, success_rate
 
-        if (frame := frame_of_env(ds.env_id)) is not None:
-            lines.append(f"success       {100 * success_rate(ds.rewards, ds.episode_starts):.1f}% of episodes reach "
-                         f"the evaluation goal; the data visit {100 * coverage(ds.observations[:, :2], frame):.0f}% "
-                         f"of the {frame.maze.name} maze's free cells")
+    if (frame := frame_of(ds.spec)) is not None:
+        lines.append(f"success       {100 * success_rate(ds.rewards, ds.episode_starts):.1f}% of episodes reach "
+                     f"the evaluation goal; the data visit {100 * coverage(ds.observations[:, :2], frame):.0f}% "
+                     f"of the {frame.maze.name} maze's free cells")
     d = s.state_diff
     vector = np.array2string(d, precision=4, separator=", ", max_line_width=88)
     lines.append(f"state diff    mean {d.mean():.4g}  min {d.min():.4g}  max {d.max():.4g}  (mean |s' - s| per dim)")

@@ -47,9 +47,8 @@ from raorl.data.dataset import (
     read_array,
     source_key,
 )
-from raorl.data.antmaze.summary import frame_of_env, relabel
+from raorl.data.antmaze.summary import frame_of, relabel
 from raorl.data.registry import ADROIT_TASKS, REF_SCORES
-from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 from raorl.envs.maze import Frame
 
@@ -131,14 +130,6 @@ def _check_spaces(metadata: dict[str, Any], meta_path: Path, antmaze: bool) -> N
                                                  f"expected {', '.join(ANTMAZE_KEYS)} (Gymnasium-Robotics' AntMaze)")
             elif kind != "Box":
                 raise fail(meta_path, space, f"{kind} spaces are not supported, only flat Box spaces")
-
-
-def _antmaze_frame(spec: DatasetSpec) -> Frame | None:
-    """The frame an AntMaze dataset's positions are in (D4RL's for raorl's, Gymnasium-Robotics' for
-    Minari's), or None for other datasets and for AntMaze names without a maze."""
-    if spec.family != "antmaze" or spec.env_id is None:
-        return None
-    return frame_of_env(spec.env_id)
 
 
 def _check_eval_cells(metadata: dict[str, Any], meta_path: Path, frame: Frame) -> None:
@@ -270,7 +261,7 @@ def read_minari(path: str | Path, name: str | None = None) -> TransitionDataset:
     label = name if name is not None else str(metadata.get("dataset_id") or path)
     # the id the file gives itself names the data best (a folder path may not say raorl/antmaze/...)
     spec = parse_spec(str(metadata.get("dataset_id") or label))
-    frame = _antmaze_frame(spec)
+    frame = frame_of(spec)
     _check_spaces(metadata, meta_path, antmaze=frame is not None)
     if not main.is_file():
         raise DatasetError(f"{main}: file not found (the Minari dataset in {path} is incomplete)")

@@ -24,11 +24,9 @@ plus a learning-curve figure per dataset and robustness figures. Every table sta
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
-import tyro
-
+from raorl.commands.report import ReportArgs
 from raorl.markdown import count, demote, splice_block
 from raorl.report.claims import claims, score_comparisons, statistics
 from raorl.report.figures import learning_curves, robustness_figures
@@ -42,20 +40,6 @@ README_END = "<!-- raorl report: end -->"
 
 __all__ = ["README_END", "README_START", "Method", "ReportArgs", "Run", "Score", "find_robustness", "find_runs",
            "final_scores", "load_run_result", "make_report", "run_report_cli", "task_of"]
-
-
-@dataclass(frozen=True)
-class ReportArgs:
-    """Regenerate the paper's tables and figures (report.md, PNGs) from a sweep's result files."""
-
-    results_dir: tyro.conf.Positional[Path]
-    """Directory holding run directories (a sweep's output, or runs/), searched recursively."""
-    out: Path | None = None
-    """Output directory; default RESULTS_DIR/report."""
-    readme: Path | None = None
-    """Also rewrite the block between the lines `<!-- raorl report: start -->` and
-    `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the sweep's progress, the
-    claims, Table 1, the ablations and the attack tables; the rest of the file is kept."""
 
 
 def run_report_cli(args: ReportArgs) -> list[str]:

@@ -3,29 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import tyro
 
+from raorl.commands.robustness import RobustnessArgs
 from raorl.robustness.agents import load_agent, load_agents
 from raorl.robustness.evaluate import evaluate_robustness
 from raorl.robustness.plots import plot_mass_friction_heatmap, plot_robustness
 from raorl.robustness.records import RESULTS_CSV, RESULTS_JSON, group_by
-from raorl.robustness_grid import RobustnessGrid
-
-
-@dataclass(frozen=True)
-class RobustnessArgs(RobustnessGrid):
-    """Evaluate trained runs under observation attacks or changed dynamics; write results and plots."""
-
-    runs: tyro.conf.Positional[tuple[Path, ...]]
-    """One or more run directories written by `raorl train`."""
-    out: Path = Path("results/robustness")
-    """Directory for results (JSON, CSV) and plots; a rerun computes only missing points."""
-    workers: int = 1
-    """Parallel worker processes."""
 
 
 def run_robustness_cli(args: RobustnessArgs) -> Iterator[str]:

@@ -2,37 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
 
-import tyro
-
+from raorl.commands.sweep import SweepArgs
 from raorl.sweep.grid import expand_grid
 from raorl.sweep.run import run_sweep
 from raorl.sweep.spec import load_sweep_spec
 from raorl.sweep.status import ERROR_FILE, format_status, sweep_status
 from raorl.sweep.trial import Log
-
-
-@dataclass(frozen=True)
-class SweepArgs:
-    """Run a grid of training (and robustness) trials from a YAML spec on Ray Tune; rerun to resume."""
-
-    config: tyro.conf.Positional[str]
-    """Sweep spec: a YAML file, or the name of one shipped in configs/sweeps/ (e.g. cpu_protocol)."""
-    out: Path | None = None
-    """Output directory; default runs/sweeps/<spec name>."""
-    address: str | None = None
-    """Address of a running Ray cluster; default: start Ray on this machine."""
-    max_concurrent: int | None = None
-    """Most trials running at once; default: one per free CPU."""
-    backend: Literal["ray", "local"] = "ray"
-    """ray: Ray Tune, one CPU per trial; local: one trial after another in this process (no Ray)."""
-    status: bool = False
-    """Only print which trials are done, partial and pending."""
-    only: tuple[str, ...] = ()
-    """Run only the trials whose names match these shell patterns (e.g. 'hopper-medium-expert*__s0'), in the patterns' order."""
 
 
 def run_sweep_cli(args: SweepArgs, log: Log = print) -> list[str]:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from raorl.data.spec import parse as parse_spec
 from raorl.sweep.spec import RobustnessSpec, SweepSpec
-from raorl.train import TrainConfig
+from raorl.commands.train import TrainConfig
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """A sweep spec: the YAML (or the sweep.json a sweep writes) read into :class:`SweepSpec`.
 
-The spec declares no training field of its own: every trial's budget is a :class:`raorl.train.TrainConfig`
+The spec declares no training field of its own: every trial's budget is a :class:`raorl.commands.train.TrainConfig`
 (the spec's top-level ``steps``, ``seeds``, ... are its fields, :data:`SHARED_FIELDS`), a grid lists
 values of TrainConfig's dataset, algo, adversary, eps and alpha, and a robustness entry is a
 :class:`raorl.robustness_grid.RobustnessGrid`. :mod:`raorl.validation` checks them all.
@@ -18,7 +18,7 @@ from typing import Annotated, Any, Literal
 import pydantic
 
 from raorl.robustness_grid import RobustnessGrid
-from raorl.train import Algorithm, TrainConfig
+from raorl.commands.train import Algorithm, TrainConfig
 from raorl.validation import (
     RULES,
     AtLeastOne,

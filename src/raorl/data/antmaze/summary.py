@@ -1,25 +1,24 @@
 """What an AntMaze dataset says about its maze: D4RL's rewards, the success rate, the maze coverage.
 
-Positions are the first two numbers of D4RL's observation (raorl.envs.antmaze), in the frame the
-environment id names (``raorl/antmaze-<maze>-v2``: D4RL's; ``...-gymnasium-v2``: Gymnasium-Robotics').
+Positions are the first two numbers of D4RL's observation (raorl.envs.antmaze), in D4RL's frame for
+D4RL's and the locally built data, in Gymnasium-Robotics' for Minari's (:func:`frame_of`).
 """
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 
+from raorl.data.registry import ANTMAZE_LEVELS, antmaze_maze
+from raorl.data.spec import DatasetSpec
 from raorl.envs.antmaze import nominal_goal, reached
 from raorl.envs.maze import MAZES, Frame
 
-_ENV_ID = re.compile(r"raorl/antmaze-(umaze|medium|large)(-gymnasium)?-v2")
-
-
-def frame_of_env(env_id: str) -> Frame | None:
-    """The maze and frame of an AntMaze evaluation id (raorl.data.registry.antmaze_env_id), else None."""
-    match = _ENV_ID.fullmatch(env_id)
-    return None if match is None else Frame(MAZES[match[1]], d4rl=match[2] is None)
+def frame_of(spec: DatasetSpec) -> Frame | None:
+    """The maze and frame of an AntMaze dataset's positions, the frame of the task it is evaluated in
+    (``spec.env_id``); None for other datasets and for AntMaze names without a maze."""
+    if spec.family != "antmaze" or spec.level not in ANTMAZE_LEVELS:
+        return None
+    return Frame(MAZES[antmaze_maze(spec.level)], d4rl=spec.source != "minari")
 
 
 def relabel(next_observations: np.ndarray, frame: Frame) -> tuple[np.ndarray, np.ndarray]:

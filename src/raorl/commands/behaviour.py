@@ -1,0 +1,52 @@
+"""``raorl behaviour train`` and ``raorl behaviour finish``: the SAC run behind the locally built datasets."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import tyro
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """Online SAC for behaviour policies (D4RL / rlkit recipe)."""
+
+    task: str = "hopper"
+    """Task family (hopper, halfcheetah, walker2d; antmaze: the goal-reaching ant, raorl.envs.goal_ant)
+    or Gymnasium id (Hopper-v5, ...)."""
+    total_steps: int = 1_000_000
+    """Environment steps (= gradient updates after warm-up)."""
+    seed: int = 0
+    """Seed of networks, replay sampling and environment resets."""
+    hidden_dims: tuple[int, ...] = (256, 256)
+    """Hidden layer widths of actor and both critics."""
+    batch_size: int = 256
+    """Replay minibatch size."""
+    lr: float = 3e-4
+    """Adam learning rate for actor, critics and temperature."""
+    gamma: float = 0.99
+    """Discount factor."""
+    tau: float = 5e-3
+    """Polyak rate of the target critics."""
+    warmup_steps: int = 5000
+    """Steps collected with the initial (random) policy before updates start."""
+    update_every: int = 50
+    """Environment steps between update chunks; each chunk runs this many updates."""
+    checkpoint_every: int = 20_000
+    """Interval at which the actor and its evaluation return are saved (also at step 0)."""
+    eval_episodes: int = 10
+    """Episodes per checkpoint evaluation (stochastic policy, as the datasets are collected)."""
+    state_every: int = 50_000
+    """Interval at which the full resumable training state is written."""
+    buffer_size: int = 1_000_000
+    """Replay capacity (rlkit: 1M, the whole run)."""
+
+
+@dataclass(frozen=True)
+class BehaviourFinishArgs:
+    """Declare a task's shipped behaviour checkpoints final before the planned number of steps."""
+
+    task: tyro.conf.Positional[str]
+    """Task family (hopper, halfcheetah, walker2d, antmaze)."""
+    reason: str
+    """Why training ends here; recorded in the manifest and shown by every later `behaviour train`."""

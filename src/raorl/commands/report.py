@@ -1,0 +1,22 @@
+"""``raorl report``: where the result files are and where the tables go."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import tyro
+
+
+@dataclass(frozen=True)
+class ReportArgs:
+    """Regenerate the paper's tables and figures (report.md, PNGs) from a sweep's result files."""
+
+    results_dir: tyro.conf.Positional[Path]
+    """Directory holding run directories (a sweep's output, or runs/), searched recursively."""
+    out: Path | None = None
+    """Output directory; default RESULTS_DIR/report."""
+    readme: Path | None = None
+    """Also rewrite the block between the lines `<!-- raorl report: start -->` and
+    `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the sweep's progress, the
+    claims, Table 1, the ablations and the attack tables; the rest of the file is kept."""

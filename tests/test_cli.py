@@ -1,0 +1,49 @@
+"""The ``raorl`` command's parsing: help, errors, and what it loads before a command runs."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from raorl.cli import _commands, main
+
+HEAVY = ("jax", "flax", "optax", "gymnasium", "mujoco", "matplotlib", "scipy", "rliable", "h5py", "minari", "ray")
+
+
+def test_parsing_loads_no_numerical_library() -> None:
+    """Every command's options are parsed before JAX, Gymnasium or matplotlib load: `raorl --help` stays fast."""
+    code = ("import sys; from raorl.cli import main; rc = main(['train', '--help']); "
+            f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
+
+
+@pytest.mark.parametrize("name", list(_commands()))
+def test_every_command_has_help_from_its_docstring(name: str, capsys: pytest.CaptureFixture,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("COLUMNS", "200")
+    kind, _ = _commands()[name]
+    assert main([*name.split(), "--help"]) == 0
+    out = capsys.readouterr().out
+    assert f"usage: raorl {name}" in out and kind.__doc__.splitlines()[0].strip() in out
+
+
+def test_bad_flag_value_names_the_option_and_the_value(capsys: pytest.CaptureFixture,
+                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("COLUMNS", "200")  # tyro's error box on one row per message
+    assert main(["train", "--steps", "abc"]) == 2
+    assert "Error parsing --steps: invalid literal for int() with base 10: 'abc'" in capsys.readouterr().err
+    # a value the config's rules refuse: the same box, with the field and the value
+    assert main(["train", "--alpha", "1.5"]) == 2
+    assert "field alpha: Input should be less than or equal to 1 (got 1.5)" in capsys.readouterr().err
+
+
+def test_unknown_command_lists_the_commands(capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("COLUMNS", "200")
+    assert main(["trian"]) == 2
+    assert "Available subcommands: train, eval, export, robustness, sweep" in capsys.readouterr().err
+    assert main([]) == 0 and main(["data", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "• train" in out and "• info" in out and "usage: raorl data" in out
