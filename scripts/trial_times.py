@@ -3,7 +3,9 @@
     python scripts/trial_times.py results/cpu_protocol > results/cpu_protocol/diagnostics/trial_times.txt
 
 ``duration_s`` is training + evaluation of one trial in one process (robustness evaluation excluded);
-a trial resumed after a stop records only the part after the resume.
+a trial resumed after a stop records only the part after the resume. The figures of docs/cpu_protocol.md
+and docs/tuning.md come from this script; the Compute section of ``raorl report`` counts resumed
+trials whole (raorl.report.compute).
 """
 
 import json

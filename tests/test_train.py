@@ -33,6 +33,9 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
     assert [(r["step"], r["seed"]) for r in rows] == [(20, 0), (20, 1), (40, 0), (40, 1)]
     assert all(np.isfinite(r["score_mean"]) for r in rows)
+    # an interval's wall time covers its updates and the evaluation of both seeds, shared by their rows
+    assert all(r["wall_s"] > 20 / r["updates_per_s"] for r in rows)
+    assert rows[0]["wall_s"] == rows[1]["wall_s"] and rows[2]["wall_s"] == rows[3]["wall_s"]
     for name in ("config.json", "learning_curve.png", "agent_seed0.safetensors", "agent_seed1.safetensors"):
         assert (out / name).exists(), name
     assert any((out / "tb").iterdir())

@@ -307,10 +307,12 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                                           ds.env_id, cfg.eval_episodes,
                                           eval_seed=cfg.seed * 1_000_003 + step, ref=ref)
             scores = means
+            # the interval's whole cost (updates and evaluation, all seeds): what raorl.report.compute adds up
+            wall_s = time.perf_counter() - t0
             rows = []
             for k in range(cfg.seeds):
                 row = {"step": step, "seed": cfg.seed + k, "score_mean": float(means[k]), "score_std": float(stds[k]),
-                       "updates_per_s": n / elapsed, **{m: float(v[k]) for m, v in metrics.items()}}
+                       "updates_per_s": n / elapsed, "wall_s": wall_s, **{m: float(v[k]) for m, v in metrics.items()}}
                 rows.append(row)
                 for m, v in row.items():
                     if m not in ("step", "seed"):

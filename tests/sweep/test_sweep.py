@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 import tqdm.auto
 
-from raorl.report import make_report
+from raorl.report import load_run_result, make_report
+from raorl.report.compute import run_time
 from raorl.sweep import (
     SINGLE_THREAD_XLA_FLAGS,
     SweepArgs,
@@ -402,6 +403,10 @@ def test_interrupted_sweep_resumes_only_what_is_missing(tmp_path: Path, hopper_h
     assert done["worker"]["pid"] == os.getpid()
     # the robustness sweep matches both trials; each evaluates its own seed once
     assert len(done["robustness"]) == 1 and '"attack": "min_q"' in done["robustness"][0]
+    assert done["robustness_s"] > 0
+    # its compute counts the interval before the resume too
+    run = load_run_result(trial_dir(out, second.name))
+    assert run_time(run).train_s == pytest.approx(sum(r["wall_s"] for r in rows)) and all(r["wall_s"] > 0 for r in rows)
     for trial, seed in ((first, 0), (second, 1)):
         points = json.loads((trial_dir(out, trial.name) / "robustness" / "results.json").read_text())
         assert sorted(p["eps"] for p in points) == [0.0, 0.05] and {p["seed"] for p in points} == {seed}

@@ -19,4 +19,4 @@ class ReportArgs:
     readme: Path | None = None
     """Also rewrite the block between the lines `<!-- raorl report: start -->` and
     `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the sweep's progress, the
-    claims, Table 1, the ablations and the attack tables; the rest of the file is kept."""
+    claims, Table 1, the ablations, the compute and the attack tables; the rest of the file is kept."""

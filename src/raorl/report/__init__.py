@@ -15,6 +15,8 @@ written by ``raorl train`` and by each trial of ``raorl sweep``) and every robus
 * statistics: per comparison, aggregate mean and IQM with 95% stratified bootstrap intervals, and
   each dataset's mean, std and interval;
 * progress, for a sweep's output directory: how many of its grid's trials have finished, and which not;
+* compute: the runs' training, evaluation and robustness time per method, from their own records
+  (:mod:`raorl.report.compute`);
 
 plus a learning-curve figure per dataset and robustness figures. Every table states the budget
 (updates, batch size, seeds) read from the runs' configs. Std over seeds is the population std
@@ -29,6 +31,7 @@ from pathlib import Path
 from raorl.commands.report import ReportArgs
 from raorl.markdown import count, demote, splice_block
 from raorl.report.claims import claims, score_comparisons, statistics
+from raorl.report.compute import compute
 from raorl.report.figures import learning_curves, robustness_figures
 from raorl.report.progress import progress
 from raorl.report.runs import Method, Run, find_robustness, find_runs, load_run_result
@@ -50,7 +53,7 @@ def run_report_cli(args: ReportArgs) -> list[str]:
 def make_report(results_dir: str | Path, out_dir: str | Path | None = None, readme: str | Path | None = None) -> list[Path]:
     """Write report.md and the figures for every result under ``results_dir``; returns the files written.
 
-    With ``readme``, the progress, claims, Table 1, ablations and attack tables also replace the block
+    With ``readme``, the progress, claims, Table 1, ablations, compute and attack tables also replace the block
     between README_START and README_END of that file, with figure links relative to it.
     """
     results_dir = Path(results_dir)
@@ -68,7 +71,7 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     # the sections the README block shares with report.md, computed once
     # their bootstraps are drawn once, for the claims and the statistics; seeds still training are left out
     comparisons = score_comparisons(final_scores(runs, finished_only=True))
-    summary = [*progress(results_dir), *claims(comparisons, pairs), *table1(scores), *ablation(scores)]
+    summary = [*progress(results_dir), *claims(comparisons, pairs), *table1(scores), *ablation(scores), *compute(runs)]
     details = statistics(comparisons)
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),

@@ -66,8 +66,10 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
             log(f"trained {trial.name}: final score {marker['score_mean']:.1f} ± {marker['score_std']:.1f}")
         for spec in trial.robustness:
             if spec.key not in marker["robustness"]:
+                t0 = time.time()
                 _run_robustness(run_dir, spec)
                 marker["robustness"].append(spec.key)
+                marker["robustness_s"] = round(marker.get("robustness_s", 0.0) + time.time() - t0, 1)
                 _write_marker(done_path, marker)
                 log(f"robustness {trial.name}: {spec.attack or spec.dynamics} done")
     except Exception:

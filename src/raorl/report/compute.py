@@ -1,0 +1,93 @@
+"""What the runs of a results directory cost, read from their own records: the report's Compute section.
+
+A run's training time is the sum over its evaluation intervals of each interval's wall time
+(``wall_s`` in metrics.jsonl: the updates and the evaluation of every seed of the process), so a
+run resumed after a stop counts all its intervals, not only those after the resume. Rows written
+before ``wall_s`` existed count their updates' time (``eval_every / updates_per_s``), or the
+sweep trial's ``duration_s`` (DONE) where that is larger: a trial that ran in one piece. A sweep
+trial's robustness sweeps are ``robustness_s`` in its DONE marker, where recorded.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from raorl.markdown import count, table
+from raorl.report.runs import Run
+from raorl.sweep.status import read_done
+
+
+@dataclass(frozen=True)
+class RunTime:
+    """One run's cost in seconds of its process."""
+
+    train_s: float
+    """Updates and evaluation."""
+    robustness_s: float | None
+    """Robustness sweeps run by its sweep trial; None where not recorded."""
+    measured: bool
+    """Every interval carried its wall time (else the time is the lower bound the module docstring describes)."""
+
+
+def run_time(run: Run) -> RunTime | None:
+    """The cost of ``run``, or None where its rows record no timing at all."""
+    intervals: dict[int, dict[str, Any]] = {}
+    for row in run.history:  # the seeds of one process share an interval
+        intervals.setdefault(int(row["step"]), row)
+    total, previous, measured = 0.0, 0, True
+    for step in sorted(intervals):
+        row = intervals[step]
+        if "wall_s" in row:
+            total += float(row["wall_s"])
+        elif "updates_per_s" in row:
+            total += (step - previous) / float(row["updates_per_s"])
+            measured = False
+        else:
+            return None
+        previous = step
+    marker = read_done(run.run_dir)
+    if marker is None:
+        return RunTime(total, None, measured)
+    if not measured:
+        total = max(total, float(marker.get("duration_s", 0.0)))
+    robustness = marker.get("robustness_s")
+    return RunTime(total, None if robustness is None else float(robustness), measured)
+
+
+def compute(runs: Sequence[Run]) -> list[str]:
+    """The Compute section: per method the runs' time (minutes each, hours in all); no lines without timings."""
+    times: dict[str, list[RunTime]] = defaultdict(list)
+    untimed = 0
+    for run in runs:
+        t = run_time(run)
+        if t is None:
+            untimed += 1
+        else:
+            times[run.method.label()].append(t)
+    if not times:
+        return []
+    rows = []
+    for method, ts in sorted(times.items()):
+        minutes = [t.train_s / 60 for t in ts]
+        robust = [t.robustness_s for t in ts if t.robustness_s is not None]
+        rows.append((method, str(len(ts)), f"{min(minutes):.1f}", f"{max(minutes):.1f}",
+                     f"{sum(minutes) / len(minutes):.1f}", f"{sum(minutes) / 60:.2f}",
+                     f"{sum(robust) / 3600:.2f} ({len(robust)})" if robust else "-"))
+    every = [t for ts in times.values() for t in ts]
+    train_h = sum(t.train_s for t in every) / 3600
+    robust_h = sum(t.robustness_s or 0.0 for t in every) / 3600
+    bounds = sum(not t.measured for t in every)
+    lines = ["## Compute", "",
+             f"{count(len(every), 'run')}: **{train_h:.1f} hours** of training and evaluation"
+             + (f" and {robust_h:.1f} of robustness sweeps" if robust_h else "")
+             + " (hours of one process; a sweep trial is one single-threaded process on one core). A run's time is"
+             " the sum of its evaluation intervals' wall times (metrics.jsonl `wall_s`)"
+             + (f"; for the {count(bounds, 'run')} written before that field, the updates' time or the trial's DONE"
+                " duration, whichever is larger (a lower bound where such a run was resumed)" if bounds else "")
+             + (f"; {count(untimed, 'run')} without timings left out" if untimed else "") + ".", "",
+             *table(["method", "runs", "minutes per run: min", "max", "mean", "hours", "robustness hours (runs)"],
+                    rows), ""]
+    return lines

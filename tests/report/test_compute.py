@@ -1,0 +1,64 @@
+"""The Compute section: run times from metrics.jsonl wall times, older rows' update times, DONE durations."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from raorl.report import find_runs
+from raorl.report.compute import compute, run_time
+
+ME = "raorl/hopper/medium-expert-v0"
+
+
+def write_timed_run(root: Path, name: str, algo: str, rows: list[dict], done: dict | None = None) -> Path:
+    """A one-seed run whose metrics rows carry the given timing fields (steps 100, 200, ...)."""
+    run = root / "trials" / name
+    run.mkdir(parents=True)
+    config = {"train": {"dataset": ME, "algo": algo, "adversary": False, "eps": None, "alpha": None,
+                        "steps": 100 * len(rows), "seeds": 1, "seed": 0, "set": []},
+              "algo": {"batch_size": 256}, "dataset": ME}
+    (run / "config.json").write_text(json.dumps(config))
+    lines = [{"step": 100 * (i + 1), "seed": 0, "score_mean": 50.0, **timing} for i, timing in enumerate(rows)]
+    (run / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
+    if done is not None:
+        (run / "DONE").write_text(json.dumps({"train": {}, "scores": [50.0], "robustness": [], **done}))
+    return run
+
+
+@pytest.fixture
+def runs(tmp_path: Path) -> list:
+    # wall times recorded: 10 + 12 s, the DONE duration (which counts only the part after a resume) is ignored
+    write_timed_run(tmp_path, "a", "rebrac", [{"wall_s": 10.0}, {"wall_s": 12.0}], {"duration_s": 5.0, "robustness_s": 90.0})
+    # older rows: updates only, 100 / 50 + 100 / 25 = 6 s < the DONE duration of a trial run in one piece
+    write_timed_run(tmp_path, "b", "rebrac", [{"updates_per_s": 50.0}, {"updates_per_s": 25.0}], {"duration_s": 10.0})
+    # older rows of a resumed trial: 6 s of updates > the 3 s its DONE recorded after the resume
+    write_timed_run(tmp_path, "c", "iql", [{"updates_per_s": 50.0}, {"updates_per_s": 25.0}], {"duration_s": 3.0})
+    # a run with no timing at all, outside a sweep
+    write_timed_run(tmp_path, "d", "iql", [{}, {}])
+    return find_runs(tmp_path)
+
+
+def test_run_time_by_hand(runs: list) -> None:
+    times = {run.run_dir.name: run_time(run) for run in runs}
+    assert times["a"].train_s == 22.0 and times["a"].robustness_s == 90.0 and times["a"].measured
+    assert times["b"].train_s == 10.0 and times["b"].robustness_s is None and not times["b"].measured
+    assert times["c"].train_s == pytest.approx(6.0) and not times["c"].measured
+    assert times["d"] is None
+
+
+def test_compute_section(runs: list) -> None:
+    text = "\n".join(compute(runs))
+    hours = (22.0 + 10.0 + 6.0) / 3600
+    assert text.startswith("## Compute")
+    assert f"3 runs: **{hours:.1f} hours** of training and evaluation and {90 / 3600:.1f} of robustness sweeps" in text
+    assert "for the 2 runs written before that field" in text and "1 run without timings left out" in text
+    # per method: runs, minutes min / max / mean, hours, robustness hours (runs)
+    assert f"| ReBRAC | 2 | {10 / 60:.1f} | {22 / 60:.1f} | {16 / 60:.1f} | {32 / 3600:.2f} | {90 / 3600:.2f} (1) |" in text
+    assert f"| IQL | 1 | {6 / 60:.1f} | {6 / 60:.1f} | {6 / 60:.1f} | {6 / 3600:.2f} | - |" in text
+
+
+def test_no_section_without_timings(runs: list) -> None:
+    assert compute([r for r in runs if r.run_dir.name == "d"]) == []
