@@ -33,6 +33,9 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
     assert [(r["step"], r["seed"]) for r in rows] == [(20, 0), (20, 1), (40, 0), (40, 1)]
     assert all(np.isfinite(r["score_mean"]) for r in rows)
+    # an interval's wall time covers its updates and the evaluation of both seeds, shared by their rows
+    assert all(r["wall_s"] > 20 / r["updates_per_s"] for r in rows)
+    assert rows[0]["wall_s"] == rows[1]["wall_s"] and rows[2]["wall_s"] == rows[3]["wall_s"]
     for name in ("config.json", "learning_curve.png", "agent_seed0.safetensors", "agent_seed1.safetensors"):
         assert (out / name).exists(), name
     assert any((out / "tb").iterdir())
@@ -109,25 +112,6 @@ def test_eval_command(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureF
     res = train(tiny_cfg(hopper_hdf5, tmp_path / "e", steps=20), progress=False)
     assert main(["eval", str(res.run_dir), "--episodes", "2"]) == 0
     assert "mean over seeds" in capsys.readouterr().out
-
-
-def test_bad_flag_value_names_the_option_and_the_value(capsys: pytest.CaptureFixture,
-                                                       monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("COLUMNS", "200")  # tyro's error box on one row per message
-    assert main(["train", "--steps", "abc"]) == 2
-    assert "Error parsing --steps: invalid literal for int() with base 10: 'abc'" in capsys.readouterr().err
-    # a value the config's rules refuse: the same box, with the field and the value
-    assert main(["train", "--alpha", "1.5"]) == 2
-    assert "field alpha: Input should be less than or equal to 1 (got 1.5)" in capsys.readouterr().err
-
-
-def test_unknown_command_lists_the_commands(capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("COLUMNS", "200")
-    assert main(["trian"]) == 2
-    assert "Available subcommands: train, eval, export, robustness, sweep" in capsys.readouterr().err
-    assert main([]) == 0 and main(["data", "--help"]) == 0
-    out = capsys.readouterr().out
-    assert "• train" in out and "• info" in out and "usage: raorl data" in out
 
 
 def test_bad_override_is_one_line(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

@@ -15,6 +15,8 @@ written by ``raorl train`` and by each trial of ``raorl sweep``) and every robus
 * statistics: per comparison, aggregate mean and IQM with 95% stratified bootstrap intervals, and
   each dataset's mean, std and interval;
 * progress, for a sweep's output directory: how many of its grid's trials have finished, and which not;
+* compute: the runs' training, evaluation and robustness time per method, from their own records
+  (:mod:`raorl.report.compute`);
 
 plus a learning-curve figure per dataset and robustness figures. Every table states the budget
 (updates, batch size, seeds) read from the runs' configs. Std over seeds is the population std
@@ -24,13 +26,12 @@ plus a learning-curve figure per dataset and robustness figures. Every table sta
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
-import tyro
-
+from raorl.commands.report import ReportArgs
 from raorl.markdown import count, demote, splice_block
 from raorl.report.claims import claims, score_comparisons, statistics
+from raorl.report.compute import compute
 from raorl.report.figures import learning_curves, robustness_figures
 from raorl.report.progress import progress
 from raorl.report.runs import Method, Run, find_robustness, find_runs, load_run_result
@@ -44,20 +45,6 @@ __all__ = ["README_END", "README_START", "Method", "ReportArgs", "Run", "Score",
            "final_scores", "load_run_result", "make_report", "run_report_cli", "task_of"]
 
 
-@dataclass(frozen=True)
-class ReportArgs:
-    """Regenerate the paper's tables and figures (report.md, PNGs) from a sweep's result files."""
-
-    results_dir: tyro.conf.Positional[Path]
-    """Directory holding run directories (a sweep's output, or runs/), searched recursively."""
-    out: Path | None = None
-    """Output directory; default RESULTS_DIR/report."""
-    readme: Path | None = None
-    """Also rewrite the block between the lines `<!-- raorl report: start -->` and
-    `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the sweep's progress, the
-    claims, Table 1, the ablations and the attack tables; the rest of the file is kept."""
-
-
 def run_report_cli(args: ReportArgs) -> list[str]:
     """``raorl report``: the written files, one per line."""
     return [str(p) for p in make_report(args.results_dir, args.out, readme=args.readme)]
@@ -66,7 +53,7 @@ def run_report_cli(args: ReportArgs) -> list[str]:
 def make_report(results_dir: str | Path, out_dir: str | Path | None = None, readme: str | Path | None = None) -> list[Path]:
     """Write report.md and the figures for every result under ``results_dir``; returns the files written.
 
-    With ``readme``, the progress, claims, Table 1, ablations and attack tables also replace the block
+    With ``readme``, the progress, claims, Table 1, ablations, compute and attack tables also replace the block
     between README_START and README_END of that file, with figure links relative to it.
     """
     results_dir = Path(results_dir)
@@ -84,7 +71,7 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     # the sections the README block shares with report.md, computed once
     # their bootstraps are drawn once, for the claims and the statistics; seeds still training are left out
     comparisons = score_comparisons(final_scores(runs, finished_only=True))
-    summary = [*progress(results_dir), *claims(comparisons, pairs), *table1(scores), *ablation(scores)]
+    summary = [*progress(results_dir), *claims(comparisons, pairs), *table1(scores), *ablation(scores), *compute(runs)]
     details = statistics(comparisons)
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),
