@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -11,7 +12,16 @@ import numpy as np
 import pytest
 
 from raorl.checkpoint import file_sha256
-from raorl.data.behaviour import SACConfig, finish_behaviour, init_sac, sac_update_chunk, train_behaviour
+from raorl.data.behaviour import (
+    BUFFER_FILE,
+    ReplayBuffer,
+    SACConfig,
+    finish_behaviour,
+    init_sac,
+    rebuild_buffer,
+    sac_update_chunk,
+    train_behaviour,
+)
 from raorl.data.build import build_dataset, load_manifest, packaged_checkpoints
 
 OBS, ACT = 11, 3
@@ -47,8 +57,9 @@ TINY = SACConfig(task="hopper", total_steps=400, hidden_dims=(16, 16), batch_siz
 
 def test_tiny_run_checkpoints_resumes_and_finishes(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     assets, state = tmp_path / "assets", tmp_path / "state"
+    tiny = dataclasses.replace(TINY, state_dir=state)
     lines: list[str] = []
-    manifest = train_behaviour(TINY, asset_dir=assets, state_dir=state, log=lines.append)
+    manifest = train_behaviour(tiny, asset_dir=assets, log=lines.append)
     assert [c["step"] for c in manifest["checkpoints"]] == [0, 200, 400]
     for c in manifest["checkpoints"]:
         assert c["sha256"] == file_sha256(assets / c["file"]) and np.isfinite(c["normalized_mean"])
@@ -56,8 +67,7 @@ def test_tiny_run_checkpoints_resumes_and_finishes(tmp_path: Path, monkeypatch: 
     first = manifest["checkpoints"]
 
     # a longer run on the same folders continues from the saved state, keeping what was written
-    more = train_behaviour(SACConfig(**{**TINY.__dict__, "total_steps": 600}), asset_dir=assets, state_dir=state,
-                           log=lines.append)
+    more = train_behaviour(dataclasses.replace(tiny, total_steps=600), asset_dir=assets, log=lines.append)
     assert "resumed Hopper-v5 at step 400 from " + str(state) in lines
     assert [c["step"] for c in more["checkpoints"]] == [0, 200, 400, 600]
     assert more["checkpoints"][:3] == first
@@ -79,10 +89,53 @@ def test_tiny_run_checkpoints_resumes_and_finishes(tmp_path: Path, monkeypatch: 
     finished = finish_behaviour("hopper", "expert target reached", asset_dir=assets)
     assert load_manifest("hopper", assets).complete and finished["packaged"] == more["packaged"]
     with pytest.raises(ValueError, match=r"field finished says training ended at step 600 \(expert target reached\)"):
-        train_behaviour(SACConfig(**{**TINY.__dict__, "total_steps": 800}), asset_dir=assets, state_dir=state)
+        train_behaviour(dataclasses.replace(tiny, total_steps=800), asset_dir=assets)
     root = tmp_path / "minari"
     build_dataset("raorl/hopper/random-v0", root=root, progress=False, steps=100, asset_dir=assets)
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(root))
     meta = minari.load_dataset("raorl/hopper/random-v0").storage.metadata["raorl"]
     meta = json.loads(meta) if isinstance(meta, str) else meta
     assert meta["training_complete"] is True
+
+
+def test_replay_buffer_extend_equals_add_and_wraps() -> None:
+    rng = np.random.default_rng(0)
+    rows = [rng.standard_normal((7, OBS)).astype(np.float32), rng.uniform(-1, 1, (7, ACT)).astype(np.float32),
+            rng.standard_normal(7).astype(np.float32), rng.standard_normal((7, OBS)).astype(np.float32),
+            (np.arange(7) == 6).astype(np.float32)]
+    one, many = ReplayBuffer(5, OBS, ACT), ReplayBuffer(5, OBS, ACT)
+    for i in range(7):
+        one.add(*(r[i] for r in rows))
+    many.extend(*(r[:3] for r in rows))
+    many.extend(*(r[3:] for r in rows))
+    assert (one.size, one.ptr) == (many.size, many.ptr) == (5, 2)
+    for key in one.data:
+        np.testing.assert_array_equal(one.data[key], many.data[key])
+
+
+def test_a_resume_without_the_buffer_rebuilds_it_from_the_checkpoints(tmp_path: Path) -> None:
+    assets, state = tmp_path / "assets", tmp_path / "state"
+    tiny = dataclasses.replace(TINY, state_dir=state, total_steps=500, checkpoint_every=100, state_every=500,
+                               buffer_size=350)
+    first = train_behaviour(dataclasses.replace(tiny, total_steps=500), asset_dir=assets, log=lambda _: None)
+
+    # the buffer of a resume at step 500 holds steps 150-500: 50 of the step-100 actor's, 100 of each later one's
+    buffer = ReplayBuffer(350, OBS, ACT)
+    spans = rebuild_buffer(buffer, first["checkpoints"], assets, "Hopper-v5", ACT, tiny, 500)
+    assert spans == [(100, 50), (200, 100), (300, 100), (400, 100)] and (buffer.size, buffer.ptr) == (350, 0)
+    # consecutive rows chain (next_obs is the following obs) within an episode; a terminal row ends one
+    chained = np.all(buffer.data["next_obs"][:-1] == buffer.data["obs"][1:], axis=1)
+    terminal = buffer.data["done"][:-1] == 1
+    assert chained.mean() > 0.5 and terminal.any() and not chained[terminal].any()
+    assert np.all(np.abs(buffer.data["act"]) <= 1) and set(np.unique(buffer.data["done"])) <= {0.0, 1.0}
+    with pytest.raises(ValueError, match="field checkpoints has no step-0 actor"):
+        rebuild_buffer(ReplayBuffer(10, OBS, ACT), first["checkpoints"][1:], assets, "Hopper-v5", ACT, tiny, 500)
+
+    # a resume on another machine: the state came along, the buffer did not
+    (state / BUFFER_FILE).unlink()
+    lines: list[str] = []
+    more = train_behaviour(dataclasses.replace(tiny, total_steps=700), asset_dir=assets, log=lines.append)
+    assert f"{state / BUFFER_FILE} is missing: rebuilt 350 transitions from 4 actor checkpoints" in lines
+    assert more["buffer_rebuilt"] == [{"step": 500, "transitions": 350}]
+    assert [c["step"] for c in more["checkpoints"]] == [0, 100, 200, 300, 400, 500, 600, 700]
+    assert (state / BUFFER_FILE).exists()

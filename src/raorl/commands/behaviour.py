@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import tyro
 
@@ -40,6 +41,11 @@ class SACConfig:
     """Interval at which the full resumable training state is written."""
     buffer_size: int = 1_000_000
     """Replay capacity (rlkit: 1M, the whole run)."""
+    state_dir: Path | None = None
+    """Folder of the resumable training state; default ~/.cache/raorl/behaviour/<task>-s<seed>. It holds
+    state.msgpack and meta.json (a few MB: networks, optimisers, counters) and buffer.npz (the replay
+    buffer, up to GBs). To carry training to another machine, commit the first two: a missing buffer.npz
+    is rebuilt from the actor checkpoints."""
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,10 @@ dispatch overhead is paid once per chunk rather than once per step.
 Resumption: the full training state (networks, optimisers, temperature, replay buffer, step,
 both RNGs, episode counters) is written to ``state_dir`` every ``state_every`` steps; a restarted
 run continues from it. The environment itself cannot be serialised, so a resumed run starts a
-fresh episode at the saved step (the only difference from an uninterrupted run).
+fresh episode at the saved step (the only difference from an uninterrupted run). The replay
+buffer is far larger than the rest (1M transitions of the ant: ~270 MB), so it may stay behind on
+the machine that trained: a state without it resumes on a buffer rebuilt from the actor
+checkpoints (:func:`rebuild_buffer`), and the manifest records that it did.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
-from raorl.checkpoint import atomic_write_bytes, load_state, save_params, save_state
+from raorl.checkpoint import atomic_write_bytes, load_params, load_state, save_params, save_state
 from raorl.commands.behaviour import SACConfig
 from raorl.data.registry import task_info
 from raorl.evaluation import normalized_score, run_episodes
@@ -184,6 +187,14 @@ class ReplayBuffer:
         self.ptr = (self.ptr + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
+    def extend(self, obs, act, rew, next_obs, done) -> None:
+        """Add the rows of a segment in order, as ``add`` one at a time would."""
+        idx = (self.ptr + np.arange(len(rew))) % self.capacity
+        for key, rows in zip(("obs", "act", "rew", "next_obs", "done"), (obs, act, rew, next_obs, done)):
+            self.data[key][idx] = rows
+        self.ptr = int((self.ptr + len(rew)) % self.capacity)
+        self.size = min(self.size + len(rew), self.capacity)
+
     def sample(self, rng: np.random.Generator, n_batches: int, batch_size: int) -> dict[str, np.ndarray]:
         idx = rng.integers(0, self.size, size=(n_batches, batch_size))
         return {k: v[idx] for k, v in self.data.items()}
@@ -200,6 +211,42 @@ class ReplayBuffer:
                 self.data[k][: self.size] = f[k]
 
 
+BUFFER_FILE = "buffer.npz"
+REBUILT_KEY = "buffer_rebuilt"
+"""Manifest field listing each resume whose replay buffer was rebuilt (its step and transitions)."""
+
+
+def rebuild_buffer(buffer: ReplayBuffer, checkpoints: list[dict[str, Any]], asset_dir: Path, env_id: str,
+                   act_dim: int, cfg: SACConfig, step: int) -> list[tuple[int, int]]:
+    """Refill an empty replay buffer for a resume at ``step``: the buffer's last ``capacity`` steps, each
+    span rolled out by the actor checkpoint that was the newest at the time (stochastic, as SAC acts),
+    in fresh episodes. Returns (checkpoint step, transitions) per span.
+
+    What differs from the lost buffer: its samples, and, within a checkpoint interval, the policy
+    (training's actor changed every update chunk, the rebuilt span keeps the interval's first).
+    """
+    from raorl.data.build.rollout import rollout  # it imports this module
+
+    files = {c["step"]: c["file"] for c in checkpoints if c["step"] < step}
+    starts = sorted(files)
+    if not starts or starts[0] != 0:
+        raise ValueError(f"{asset_dir / 'manifest.json'}: field checkpoints has no step-0 actor to rebuild the "
+                         f"replay buffer from (resuming at step {step})")
+    first = max(0, step - buffer.capacity)
+    spans = []
+    for begin, end in zip(starts, [*starts[1:], step]):
+        n = end - max(begin, first)
+        if n <= 0:
+            continue
+        params = load_params(asset_dir / files[begin])
+        for ep in rollout(env_id, params, act_dim, cfg.hidden_dims, n, cfg.seed, f"buffer from step {begin}"):
+            done = np.zeros(len(ep), np.float32)
+            done[-1] = float(ep.terminated)  # as in training: a time-limit cut is not a terminal state
+            buffer.extend(ep.observations[:-1], ep.actions, ep.rewards, ep.observations[1:], done)
+        spans.append((begin, n))
+    return spans
+
+
 def default_state_dir(task_family: str, seed: int) -> Path:
     return Path.home() / ".cache" / "raorl" / "behaviour" / f"{task_family}-s{seed}"
 
@@ -212,6 +259,11 @@ def evaluate_actor(env_id: str, params: Any, act_dim: int, cfg: SACConfig, episo
     policy = ActorPolicy(params, act_dim, cfg.hidden_dims, seed=seed)
     stats = run_episodes(lambda: gym.make(env_id), policy, episodes, seed=seed)
     return {"return_mean": stats.mean, "return_std": stats.std, "length_mean": float(stats.lengths.mean())}
+
+
+def recipe(cfg: SACConfig) -> dict[str, Any]:
+    """The manifest's ``config``: the run's settings, without where its state is kept (a machine's path)."""
+    return {k: v for k, v in dataclasses.asdict(cfg).items() if k != "state_dir"}
 
 
 def _write_manifest(asset_dir: Path, manifest: dict[str, Any]) -> None:
@@ -252,16 +304,11 @@ def finish_behaviour(task: str, reason: str, asset_dir: Path | None = None) -> d
     return manifest
 
 
-def train_behaviour(
-    cfg: SACConfig,
-    asset_dir: Path | None = None,
-    state_dir: Path | None = None,
-    log: Any = print,
-) -> dict[str, Any]:
-    """Train SAC on ``cfg.task``; save actor checkpoints + manifest in ``asset_dir``. Resumes from ``state_dir``."""
+def train_behaviour(cfg: SACConfig, asset_dir: Path | None = None, log: Any = print) -> dict[str, Any]:
+    """Train SAC on ``cfg.task``; save actor checkpoints + manifest in ``asset_dir``. Resumes from ``cfg.state_dir``."""
     info = task_info(cfg.task)
     asset_dir = Path(asset_dir) if asset_dir else default_asset_dir(info.family)
-    state_dir = Path(state_dir) if state_dir else default_state_dir(info.family, cfg.seed)
+    state_dir = Path(cfg.state_dir) if cfg.state_dir else default_state_dir(info.family, cfg.seed)
     if (asset_dir / "manifest.json").exists():
         finished = json.loads((asset_dir / "manifest.json").read_text()).get(FINISHED_KEY)
         if finished:
@@ -285,7 +332,7 @@ def train_behaviour(
         "env_id": info.env_id,
         "ref_min_score": info.ref_min,
         "ref_max_score": info.ref_max,
-        "config": dataclasses.asdict(cfg),
+        "config": recipe(cfg),
         "obs_dim": obs_dim,
         "act_dim": act_dim,
         "checkpoints": [],
@@ -294,14 +341,20 @@ def train_behaviour(
     if meta_path.exists():
         meta = json.loads(meta_path.read_text())
         state = load_state(state_dir / "state.msgpack", state)
-        buffer.load(state_dir / "buffer.npz")
         rng.bit_generator.state = meta["rng_state"]
         act_key = jnp.asarray(np.asarray(meta["act_key"], dtype=np.uint32))
         step, episodes = meta["step"], meta["episodes"]
         manifest = json.loads((asset_dir / "manifest.json").read_text())
         # checkpoints written after the saved state are redone, so the manifest matches the state
         manifest["checkpoints"] = [c for c in manifest["checkpoints"] if c["step"] <= step]
-        manifest["config"] = dataclasses.asdict(cfg)  # e.g. a longer total_steps than the first start's
+        manifest["config"] = recipe(cfg)  # e.g. a longer total_steps than the first start's
+        if (state_dir / BUFFER_FILE).exists():
+            buffer.load(state_dir / BUFFER_FILE)
+        else:
+            spans = rebuild_buffer(buffer, manifest["checkpoints"], asset_dir, info.env_id, act_dim, cfg, step)
+            manifest.setdefault(REBUILT_KEY, []).append({"step": step, "transitions": buffer.size})
+            log(f"{state_dir / BUFFER_FILE} is missing: rebuilt {buffer.size} transitions from "
+                f"{len(spans)} actor checkpoints")
         log(f"resumed {info.env_id} at step {step} from {state_dir}")
 
     def checkpoint(step: int) -> None:
@@ -318,7 +371,7 @@ def train_behaviour(
 
     def save_training_state(step: int) -> None:
         save_state(state_dir / "state.msgpack", state)
-        buffer.save(state_dir / "buffer.npz")
+        buffer.save(state_dir / BUFFER_FILE)
         meta = {"step": step, "episodes": episodes, "rng_state": rng.bit_generator.state,
                 "act_key": np.asarray(act_key).tolist()}
         atomic_write_bytes(meta_path, json.dumps(meta).encode())

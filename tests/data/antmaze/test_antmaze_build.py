@@ -20,7 +20,7 @@ from raorl.data.antmaze import build as antmaze_build
 from raorl.data.antmaze.build import EpisodeTask, build_antmaze_dataset, episode_task
 from raorl.data.antmaze.planner import waypoint
 from raorl.data.antmaze.summary import relabel
-from raorl.data.behaviour import SACConfig, default_asset_dir, train_behaviour
+from raorl.data.behaviour import BUFFER_FILE, SACConfig, default_asset_dir, train_behaviour
 from raorl.data.build import goal_reaching_checkpoint, list_datasets, load_manifest, packaged_checkpoints, write_datasets_doc
 from raorl.data.registry import ANTMAZE_LEVELS, REF_SCORES, antmaze_env_id
 from raorl.envs.antmaze import AntMaze
@@ -33,16 +33,20 @@ TINY = SACConfig(task="antmaze", total_steps=200, warmup_steps=100, update_every
 
 @pytest.fixture(scope="module")
 def assets(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A goal-reaching behaviour folder from 200 steps of SAC, in two runs (the second resumes)."""
+    """A goal-reaching behaviour folder from 200 steps of SAC, in two runs (the second resumes, on another
+    machine: without the replay buffer)."""
     folder, state = tmp_path_factory.mktemp("antmaze_assets"), tmp_path_factory.mktemp("antmaze_state")
-    train_behaviour(dataclasses.replace(TINY, total_steps=100), asset_dir=folder, state_dir=state, log=lambda *_: None)
-    train_behaviour(TINY, asset_dir=folder, state_dir=state, log=lambda *_: None)
+    cfg = dataclasses.replace(TINY, state_dir=state)
+    train_behaviour(dataclasses.replace(cfg, total_steps=100), asset_dir=folder, log=lambda *_: None)
+    (state / BUFFER_FILE).unlink()
+    train_behaviour(cfg, asset_dir=folder, log=lambda *_: None)
     return folder
 
 
 def test_behaviour_policy_trains_on_the_goal_reaching_ant(assets: Path) -> None:
     manifest = json.loads((assets / "manifest.json").read_text())
     assert manifest["env_id"] == "raorl/GoalAnt-v0" and (manifest["obs_dim"], manifest["act_dim"]) == (29, 8)
+    assert manifest["buffer_rebuilt"] == [{"step": 100, "transitions": 100}] and "state_dir" not in manifest["config"]
     assert (manifest["ref_min_score"], manifest["ref_max_score"]) == REF_SCORES["ant"]
     assert [c["step"] for c in manifest["checkpoints"]] == [0, 100, 200]
     best = max(manifest["checkpoints"], key=lambda c: (c["return_mean"], -c["step"]))
