@@ -26,6 +26,7 @@ import dataclasses
 import io
 import json
 import time
+from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -38,7 +39,8 @@ import optax
 
 from raorl.checkpoint import atomic_write_bytes, load_params, load_state, save_params, save_state
 from raorl.commands.behaviour import SACConfig
-from raorl.data.registry import task_info
+from raorl.data.registry import BEHAVIOUR_TASKS, REF_SCORES
+from raorl.data.spec import family_of
 from raorl.evaluation import normalized_score, run_episodes
 from raorl.networks import CriticEnsemble, TanhGaussianActor, tanh_gaussian_sample
 
@@ -52,6 +54,31 @@ class SACState(NamedTuple):
     critic_opt: Any
     alpha_opt: Any
     key: jax.Array
+
+
+@dataclass(frozen=True)
+class TaskInfo:
+    """The task a family's behaviour policy trains on, and the reference returns its checkpoints are scored on."""
+
+    family: str
+    env_id: str
+    ref_min: float
+    ref_max: float
+
+
+def task_info(name: str) -> TaskInfo:
+    """Resolve a family ('hopper', 'antmaze'), a Gymnasium id ('Hopper-v5') or a dataset id to the
+    task its behaviour policy trains on."""
+    low = name.lower()
+    for family, (env_id, scale) in BEHAVIOUR_TASKS.items():
+        if low == family or low == env_id.lower():
+            return TaskInfo(family, env_id, *REF_SCORES[scale])
+    family = family_of(name)
+    if family is None or family not in BEHAVIOUR_TASKS:
+        known = ", ".join(sorted(BEHAVIOUR_TASKS) + sorted(env_id for env_id, _ in BEHAVIOUR_TASKS.values()))
+        raise KeyError(f"unknown task {name!r}; known: {known}")
+    env_id, scale = BEHAVIOUR_TASKS[family]
+    return TaskInfo(family, env_id, *REF_SCORES[scale])
 
 
 def _networks(obs_dim: int, act_dim: int, cfg: SACConfig) -> tuple[TanhGaussianActor, CriticEnsemble]:

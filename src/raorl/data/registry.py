@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 # D4RL's reference returns (random policy, expert policy) per environment family, from
 # d4rl/infos.py; used by the normalised score 100 * (R - min) / (max - min).
 REF_SCORES: dict[str, tuple[float, float]] = {
@@ -109,31 +107,6 @@ BEHAVIOUR_TASKS: dict[str, tuple[str, str]] = {
 """family -> (task its behaviour policy trains on, family whose reference returns score it). The
 goal-reaching ant is scored on D4RL's Ant scale, a rough yardstick: the AntMaze datasets' own
 measure is their success rate."""
-
-
-@dataclass(frozen=True)
-class TaskInfo:
-    family: str
-    env_id: str
-    ref_min: float
-    ref_max: float
-
-
-def task_info(name: str) -> TaskInfo:
-    """Resolve a family ('hopper', 'antmaze'), a Gymnasium id ('Hopper-v5') or a dataset id to the
-    task its behaviour policy trains on."""
-    low = name.lower()
-    for family, (env_id, scale) in BEHAVIOUR_TASKS.items():
-        if low == family or low == env_id.lower():
-            return TaskInfo(family, env_id, *REF_SCORES[scale])
-    from raorl.data.spec import family_of
-
-    family = family_of(name)
-    if family is None or family not in BEHAVIOUR_TASKS:
-        known = ", ".join(sorted(BEHAVIOUR_TASKS) + sorted(env_id for env_id, _ in BEHAVIOUR_TASKS.values()))
-        raise KeyError(f"unknown task {name!r}; known: {known}")
-    env_id, scale = BEHAVIOUR_TASKS[family]
-    return TaskInfo(family, env_id, *REF_SCORES[scale])
 
 
 SMALL_SUFFIX = "-small"
