@@ -9,6 +9,7 @@ import pytest
 
 from raorl.report import find_runs
 from raorl.report.compute import compute, run_time
+from raorl.report.progress import progress
 
 ME = "raorl/hopper/medium-expert-v0"
 
@@ -62,3 +63,21 @@ def test_compute_section(runs: list) -> None:
 
 def test_no_section_without_timings(runs: list) -> None:
     assert compute([r for r in runs if r.run_dir.name == "d"]) == []
+
+
+def test_progress_estimates_the_rest_from_the_finished_trials(tmp_path: Path) -> None:
+    spec = {"name": "unit", "steps": 200, "seeds": 2, "seeds_per_trial": 1,
+            "grids": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [True, False]}]}
+    (tmp_path / "sweep.json").write_text(json.dumps(spec))
+    # ReBRAC seed 0 finished in 2 x 3600 s; seed 1 is half-way (a checkpoint at 100 of 200 updates)
+    write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s0", "rebrac",
+                    [{"wall_s": 3600.0}, {"wall_s": 3600.0}], {"duration_s": 7200.0, "step": 200})
+    partial = write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s1", "rebrac", [{"wall_s": 3000.0}])
+    (partial / "checkpoint").mkdir()
+    (partial / "checkpoint" / "meta.json").write_text(json.dumps({"step": 100}))
+    lines = progress(tmp_path, find_runs(tmp_path))
+    assert "1 of the 4 trials of sweep `unit` have finished" in lines[2]
+    assert lines[-2] == ("At the mean training time of each method's finished trials (Compute), the rest needs about 1.0"
+                         " more hours of one process, robustness sweeps not included; not counted: RAORL (no finished"
+                         " trial yet).")
+    assert progress(tmp_path)[-1] == ""  # without runs, no estimate

@@ -71,7 +71,8 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     # the sections the README block shares with report.md, computed once
     # their bootstraps are drawn once, for the claims and the statistics; seeds still training are left out
     comparisons = score_comparisons(final_scores(runs, finished_only=True))
-    summary = [*progress(results_dir), *claims(comparisons, pairs), *table1(scores), *ablation(scores), *compute(runs)]
+    summary = [*progress(results_dir, runs), *claims(comparisons, pairs), *table1(scores), *ablation(scores),
+               *compute(runs)]
     details = statistics(comparisons)
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from raorl.markdown import count, table
-from raorl.report.runs import Run
+from raorl.report.runs import Method, Run
 from raorl.sweep.status import read_done
 
 
@@ -55,6 +55,16 @@ def run_time(run: Run) -> RunTime | None:
         total = max(total, float(marker.get("duration_s", 0.0)))
     robustness = marker.get("robustness_s")
     return RunTime(total, None if robustness is None else float(robustness), measured)
+
+
+def mean_train_s(runs: Sequence[Run]) -> dict[Method, float]:
+    """Per method, the mean training time of its finished runs (a sweep trial's DONE marker exists)."""
+    times: dict[Method, list[float]] = defaultdict(list)
+    for run in runs:
+        t = run_time(run)
+        if t is not None and read_done(run.run_dir) is not None:
+            times[run.method].append(t.train_s)
+    return {method: sum(ts) / len(ts) for method, ts in times.items()}
 
 
 def compute(runs: Sequence[Run]) -> list[str]:

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 from raorl.markdown import count, table
-from raorl.report.runs import Method
+from raorl.report.compute import mean_train_s
+from raorl.report.runs import Method, Run
 from raorl.report.scores import dataset_order
 from raorl.sweep import SPEC_FILE, expand_grid, load_sweep_spec, seed_range, sweep_status
 
 
-def progress(results_dir: Path) -> list[str]:
+def progress(results_dir: Path, runs: Sequence[Run] = ()) -> list[str]:
     """How much of the sweep whose spec is ``results_dir/sweep.json`` has finished, and what is left,
-    grouped by dataset and method (seeds not started are listed bare, the others with their state);
+    grouped by dataset and method (seeds not started are listed bare, the others with their state),
+    with the training time the rest needs at the mean time of the method's finished ``runs``;
     no lines for a directory that is not a sweep's output.
 
     A trial counts as finished when its DONE marker holds every robustness sweep the spec asks of it
@@ -23,14 +26,20 @@ def progress(results_dir: Path) -> list[str]:
         return []
     spec = load_sweep_spec(spec_path)
     trials = expand_grid(spec)
+    per_method = mean_train_s(runs)
     left: dict[tuple[str, str], list[str]] = {}
+    need_s, unknown = 0.0, set()
     for trial, status in zip(trials, sweep_status(trials, results_dir)):
         if status.state != "done":
             cfg = trial.train
-            method = Method(cfg.algo, cfg.adversary, cfg.eps, cfg.alpha, tuple(cfg.set)).label(with_overrides=True)
+            method = Method(cfg.algo, cfg.adversary, cfg.eps, cfg.alpha, tuple(cfg.set))
             seeds = seed_range(cfg.seed, cfg.seeds)
-            left.setdefault((cfg.dataset, method), []).append(seeds if status.state == "pending" else
-                                                              f"{seeds} ({status.state})")
+            left.setdefault((cfg.dataset, method.label(with_overrides=True)), []).append(
+                seeds if status.state == "pending" else f"{seeds} ({status.state})")
+            if method in per_method:
+                need_s += per_method[method] * (1 - status.step / status.steps)
+            else:
+                unknown.add(method.label(with_overrides=True))
     n_left = sum(len(v) for v in left.values())
     lines = ["## Progress", "",
              f"{len(trials) - n_left} of the {count(len(trials), 'trial')} of sweep `{spec.name}` have finished "
@@ -39,5 +48,9 @@ def progress(results_dir: Path) -> list[str]:
         return [*lines, ""]
     rows = [(dataset, method, ", ".join(seeds)) for (dataset, method), seeds in
             sorted(left.items(), key=lambda kv: (dataset_order(kv[0][0]), kv[0][1]))]
+    estimate = ([f"At the mean training time of each method's finished trials (Compute), the rest needs about "
+                 f"{need_s / 3600:.1f} more hours of one process, robustness sweeps not included"
+                 + (f"; not counted: {', '.join(sorted(unknown))} (no finished trial yet)" if unknown else "") + ".", ""]
+                if per_method else [])
     return [*lines, "", f"Not finished ({count(n_left, 'trial')}; pending unless marked):", "",
-            *table(["dataset", "method", "seeds"], rows), ""]
+            *table(["dataset", "method", "seeds"], rows), "", *estimate]
