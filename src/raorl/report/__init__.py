@@ -14,6 +14,7 @@ written by ``raorl train`` and by each trial of ``raorl sweep``) and every robus
   results, judged on rliable's probability of improvement and its interval (:mod:`raorl.report.claims`);
 * statistics: per comparison, aggregate mean and IQM with 95% stratified bootstrap intervals, and
   each dataset's mean, std and interval;
+* adversary strength: how far the adversary moves the Bellman target (:mod:`raorl.report.strength`);
 * progress, for a sweep's output directory: how many of its grid's trials have finished, and which not;
 * compute: the runs' training, evaluation and robustness time per method, from their own records
   (:mod:`raorl.report.compute`);
@@ -36,6 +37,7 @@ from raorl.report.figures import learning_curves, robustness_figures
 from raorl.report.progress import progress
 from raorl.report.runs import Method, Run, find_robustness, find_runs, load_run_result
 from raorl.report.scores import Score, final_scores, task_of
+from raorl.report.strength import adversary_strength
 from raorl.report.tables import ablation, robustness_tables, table1
 
 README_START = "<!-- raorl report: start -->"
@@ -73,7 +75,7 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     comparisons = score_comparisons(final_scores(runs, finished_only=True))
     summary = [*progress(results_dir, runs), *claims(comparisons, pairs), *table1(scores), *ablation(scores),
                *compute(runs)]
-    details = statistics(comparisons)
+    details = [*statistics(comparisons), *adversary_strength(runs)]
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),
              "## Figures", "", *(f"- [{p.relative_to(out)}]({p.relative_to(out)})" for p in figures), ""]
