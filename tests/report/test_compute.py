@@ -54,7 +54,7 @@ def test_compute_section(runs: list) -> None:
     text = "\n".join(compute(runs))
     hours = (22.0 + 10.0 + 6.0) / 3600
     assert text.startswith("## Compute")
-    assert f"3 runs: **{hours:.1f} hours** of training and evaluation and {90 / 3600:.1f} of robustness sweeps" in text
+    assert f"3 runs: **{hours:.2f} hours** of training and evaluation and {90 / 3600:.2f} of robustness sweeps" in text
     assert "for the 2 runs written before that field" in text and "1 run without timings left out" in text
     # per method: runs, minutes min / max / mean, hours, robustness hours (runs)
     assert f"| ReBRAC | 2 | {10 / 60:.1f} | {22 / 60:.1f} | {16 / 60:.1f} | {32 / 3600:.2f} | {90 / 3600:.2f} (1) |" in text

@@ -57,6 +57,10 @@ def run_time(run: Run) -> RunTime | None:
     return RunTime(total, None if robustness is None else float(robustness), measured)
 
 
+def _hours(h: float) -> str:
+    return f"{h:.1f}" if h >= 1 else f"{h:.2f}"
+
+
 def mean_train_s(runs: Sequence[Run]) -> dict[Method, float]:
     """Per method, the mean training time of its finished runs (a sweep trial's DONE marker exists)."""
     times: dict[Method, list[float]] = defaultdict(list)
@@ -91,8 +95,8 @@ def compute(runs: Sequence[Run]) -> list[str]:
     robust_h = sum(t.robustness_s or 0.0 for t in every) / 3600
     bounds = sum(not t.measured for t in every)
     lines = ["## Compute", "",
-             f"{count(len(every), 'run')}: **{train_h:.1f} hours** of training and evaluation"
-             + (f" and {robust_h:.1f} of robustness sweeps" if robust_h else "")
+             f"{count(len(every), 'run')}: **{_hours(train_h)} hours** of training and evaluation"
+             + (f" and {_hours(robust_h)} of robustness sweeps" if robust_h else "")
              + " (hours of one process; a sweep trial is one single-threaded process on one core). A run's time is"
              " the sum of its evaluation intervals' wall times (metrics.jsonl `wall_s`)"
              + (f"; for the {count(bounds, 'run')} written before that field, the updates' time or the trial's DONE"
