@@ -1,10 +1,10 @@
 """The ``raorl`` command: argument parsing and printing only; every command calls a library function.
 
 Each command is a config dataclass of :mod:`raorl.commands`; tyro turns them into subcommands
-(``raorl data info``: a group of its own), writes every ``--help`` from their docstrings, and reports an unknown command, a bad
-flag or a value its config's rules refuse in its own error box (exit code 2). Errors a user can
-cause once the command runs (a bad dataset, a missing run directory) are printed as one line
-``raorl: error: ...`` with exit code 2, never as a traceback.
+(``raorl data info``: a group of its own), writes every ``--help`` from their docstrings, and
+reports an unknown command, a bad flag or a value its config's rules refuse in its own error box
+(exit code 2). Errors a user can cause once the command runs (a bad dataset, a missing run
+directory) are printed as one line ``raorl: error: ...`` with exit code 2, never as a traceback.
 
 Those dataclasses import no numerical library, so parsing (and ``--help``) takes a fraction of a
 second; each command imports the library it runs (JAX, Gymnasium, matplotlib) only once chosen.
