@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from raorl.cli import _commands, main
+from raorl.cli import COMMANDS, main
 
 HEAVY = ("jax", "flax", "optax", "gymnasium", "mujoco", "matplotlib", "scipy", "rliable", "h5py", "minari", "ray")
 
@@ -20,11 +20,11 @@ def test_parsing_loads_no_numerical_library() -> None:
     assert out.strip().splitlines()[-1] == "[]"
 
 
-@pytest.mark.parametrize("name", list(_commands()))
+@pytest.mark.parametrize("name", list(COMMANDS))
 def test_every_command_has_help_from_its_docstring(name: str, capsys: pytest.CaptureFixture,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("COLUMNS", "200")
-    kind, _ = _commands()[name]
+    kind, _ = COMMANDS[name]
     assert main([*name.split(), "--help"]) == 0
     out = capsys.readouterr().out
     assert f"usage: raorl {name}" in out and kind.__doc__.splitlines()[0].strip() in out

@@ -152,23 +152,23 @@ def _cmd_upgrade(args: UpgradeArgs) -> None:
     print(f"{len(runs)} run(s) upgraded")
 
 
-def _commands() -> dict[str, tuple[type, Callable[[Any], None]]]:
-    return {
-        "train": (TrainConfig, _cmd_train),
-        "eval": (EvalArgs, _cmd_eval),
-        "export": (ExportArgs, _cmd_export),
-        "robustness": (RobustnessArgs, _cmd_robustness),
-        "sweep": (SweepArgs, _cmd_sweep),
-        "report": (ReportArgs, _cmd_report),
-        "tuning": (TuningArgs, _cmd_tuning),
-        "upgrade": (UpgradeArgs, _cmd_upgrade),
-        "data info": (DataInfoArgs, _cmd_data_info),
-        "data list": (DataListArgs, _cmd_data_list),
-        "data build": (DataBuildArgs, _cmd_data_build),
-        "data doc": (DataDocArgs, _cmd_data_doc),
-        "behaviour train": (SACConfig, _cmd_behaviour_train),
-        "behaviour finish": (BehaviourFinishArgs, _cmd_behaviour_finish),
-    }
+COMMANDS: dict[str, tuple[type, Callable[[Any], None]]] = {
+    "train": (TrainConfig, _cmd_train),
+    "eval": (EvalArgs, _cmd_eval),
+    "export": (ExportArgs, _cmd_export),
+    "robustness": (RobustnessArgs, _cmd_robustness),
+    "sweep": (SweepArgs, _cmd_sweep),
+    "report": (ReportArgs, _cmd_report),
+    "tuning": (TuningArgs, _cmd_tuning),
+    "upgrade": (UpgradeArgs, _cmd_upgrade),
+    "data info": (DataInfoArgs, _cmd_data_info),
+    "data list": (DataListArgs, _cmd_data_list),
+    "data build": (DataBuildArgs, _cmd_data_build),
+    "data doc": (DataDocArgs, _cmd_data_doc),
+    "behaviour train": (SACConfig, _cmd_behaviour_train),
+    "behaviour finish": (BehaviourFinishArgs, _cmd_behaviour_finish),
+}
+"""Every command: its options and the function that runs it (two words: a subcommand of a group)."""
 
 
 DESCRIPTION = "Robust offline RL from logged data (RAORL: relaxed state-adversarial offline RL)."
@@ -210,12 +210,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv) or ["--help"]
     if argv[:2] == ["behaviour", "train"] and len(argv) > 2 and not argv[2].startswith("-"):
         argv = [*argv[:2], "--task", *argv[2:]]  # `raorl behaviour train hopper`
-    commands = _commands()
     try:
-        args = tyro.cli(_cli_type(commands), args=argv, prog="raorl", description=DESCRIPTION)
+        args = tyro.cli(_cli_type(COMMANDS), args=argv, prog="raorl", description=DESCRIPTION)
         while isinstance(args, _Group):
             args = args.command
-        run = {kind: fn for kind, fn in commands.values()}[type(args)]
+        run = {kind: fn for kind, fn in COMMANDS.values()}[type(args)]
         run(args)
     except SystemExit as e:  # tyro's help (0) and its error box (2)
         return int(e.code or 0)
