@@ -78,7 +78,9 @@ def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Pat
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
     rows_full = (full.run_dir / "metrics.jsonl").read_text().splitlines()
     rows_res = (resumed.run_dir / "metrics.jsonl").read_text().splitlines()
-    drop = lambda rows: [{k: v for k, v in json.loads(r).items() if k != "updates_per_s"} for r in rows]  # noqa: E731
+    # timings differ between any two runs; everything else must not
+    drop = lambda rows: [{k: v for k, v in json.loads(r).items() if k not in ("updates_per_s", "wall_s")}  # noqa: E731
+                         for r in rows]
     assert drop(rows_full) == drop(rows_res)
 
 
