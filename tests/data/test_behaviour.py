@@ -131,6 +131,12 @@ def test_a_resume_without_the_buffer_rebuilds_it_from_the_checkpoints(tmp_path: 
     with pytest.raises(ValueError, match="field checkpoints has no step-0 actor"):
         rebuild_buffer(ReplayBuffer(10, OBS, ACT), first["checkpoints"][1:], assets, "Hopper-v5", ACT, tiny, 500)
 
+    moved = assets / "actor_0000200.safetensors"
+    moved.rename(tmp_path / "away.safetensors")
+    with pytest.raises(FileNotFoundError, match="actor_0000200.safetensors: the step-200 actor the replay buffer"):
+        rebuild_buffer(ReplayBuffer(350, OBS, ACT), first["checkpoints"], assets, "Hopper-v5", ACT, tiny, 500)
+    (tmp_path / "away.safetensors").rename(moved)
+
     # a resume on another machine: the state came along, the buffer did not
     (state / BUFFER_FILE).unlink()
     lines: list[str] = []

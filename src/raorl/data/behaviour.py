@@ -265,6 +265,9 @@ def rebuild_buffer(buffer: ReplayBuffer, checkpoints: list[dict[str, Any]], asse
         n = end - max(begin, first)
         if n <= 0:
             continue
+        if not (asset_dir / files[begin]).is_file():
+            raise FileNotFoundError(f"{asset_dir / files[begin]}: the step-{begin} actor the replay buffer is rebuilt "
+                                    f"from is missing (field checkpoints of {asset_dir / 'manifest.json'})")
         params = load_params(asset_dir / files[begin])
         for ep in rollout(env_id, params, act_dim, cfg.hidden_dims, n, cfg.seed, f"buffer from step {begin}"):
             done = np.zeros(len(ep), np.float32)
