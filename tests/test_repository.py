@@ -51,3 +51,17 @@ def test_wheel_packages_exactly_the_checkpoints_the_builds_read() -> None:
         assert json.loads(manifest.path.read_text())["packaged"] == files  # the manifest says which are packaged
         wanted |= {f"assets/behaviour/{family}/{f}" for f in files}
     assert listed == wanted
+
+
+def test_readme_python_example_runs(hopper_hdf5: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """README's From Python block, on the tiny test dataset and a few updates instead of the quick start's."""
+    readme = (ROOT / "README.md").read_text()
+    code = readme[readme.index("## From Python"):].split("```python\n", 1)[1].split("```", 1)[0]
+    small = code.replace('dataset="raorl/hopper/medium-small-v0", steps=20_000',
+                         f'dataset="{hopper_hdf5}", steps=20, eval_every=20, eval_episodes=1, batch_size=32')
+    assert small != code, "README's example no longer trains the quick start's dataset"
+    monkeypatch.chdir(tmp_path)  # the run directory goes under runs/ of the working directory
+    namespace: dict = {}
+    exec(compile(small, "README.md", "exec"), namespace)
+    assert namespace["done"] and namespace["policy"](namespace["obs"]).shape == (3,)
+    assert list((tmp_path / "runs").glob("*/export/actor_seed0.npz"))
