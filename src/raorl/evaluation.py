@@ -5,15 +5,17 @@ called once per time step on a batch, which is what makes a jitted JAX policy ch
 Each episode ``i`` is seeded with ``seed + i``, so every return is reproducible on its own.
 
 Importing this module registers raorl's own task ids (``raorl/antmaze-*``, ``raorl/pen-v1``, ...;
-raorl.envs), so every ``gym.make`` in the package finds them.
+raorl.envs); :func:`make_env` is where the package builds every environment.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 
 import raorl.envs  # noqa: F401  (registers the raorl/... task ids)
@@ -39,8 +41,30 @@ class EpisodeStats:
         return float(self.returns.std())
 
 
-def make_env(env_id: str, **kwargs) -> gym.Env:
-    return gym.make(env_id, **kwargs)
+MUJOCO_NOTICES_DROPPED = ("compiler attribute 'settotalmass' is deprecated",)
+"""MuJoCo warnings about Gymnasium's own model files, which no user can act on (HalfCheetah's
+half_cheetah.xml sets ``settotalmass``): printed twice per environment, hundreds of times per
+robustness sweep, they would bury everything else a run prints."""
+
+
+def make_env(env_id: str, **kwargs: Any) -> gym.Env:
+    """``gym.make``, with MuJoCo's :data:`MUJOCO_NOTICES_DROPPED` silenced while the model compiles; any other
+    MuJoCo warning is printed as MuJoCo prints it, and MuJoCo's own handler is back afterwards."""
+    previous = mujoco.get_mju_user_warning()
+
+    def warn(message: str) -> None:
+        if message.startswith(MUJOCO_NOTICES_DROPPED):
+            return
+        if previous is not None:
+            previous(message)
+        else:
+            print(f"WARNING: {message}\n", flush=True)
+
+    mujoco.set_mju_user_warning(warn)
+    try:
+        return gym.make(env_id, **kwargs)
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 def run_episodes(

@@ -31,7 +31,7 @@ from raorl.curves import plot_score_curves
 from raorl.data import Batch, TransitionDataset, load
 from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
-from raorl.evaluation import normalized_score, run_episodes
+from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.run_files import (
     AgentWeights,
     agent_path,
@@ -190,7 +190,7 @@ def evaluate_states(algo_name: str, acfg: Any, states: Any, n_seeds: int, env_id
     for k in range(n_seeds):
         state = slice_seed(states, k)
         policy = lambda o, state=state: act_batch(state, o, algo_name, acfg)  # noqa: E731
-        stats = run_episodes(lambda: gym.make(env_id), policy, episodes, seed=eval_seed)
+        stats = run_episodes(lambda: make_env(env_id), policy, episodes, seed=eval_seed)
         scores = normalized_score(stats.returns, *ref)
         means[k], stds[k] = scores.mean(), scores.std()
     return means, stds

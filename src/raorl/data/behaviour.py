@@ -31,7 +31,6 @@ from functools import partial
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import gymnasium as gym
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -41,7 +40,7 @@ from raorl.checkpoint import atomic_write_bytes, load_params, load_state, save_p
 from raorl.commands.behaviour import SACConfig
 from raorl.data.registry import BEHAVIOUR_TASKS, REF_SCORES
 from raorl.data.spec import family_of
-from raorl.evaluation import normalized_score, run_episodes
+from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.networks import CriticEnsemble, TanhGaussianActor, tanh_gaussian_sample
 
 
@@ -287,7 +286,7 @@ def default_asset_dir(task_family: str) -> Path:
 
 def evaluate_actor(env_id: str, params: Any, act_dim: int, cfg: SACConfig, episodes: int, seed: int) -> dict[str, float]:
     policy = ActorPolicy(params, act_dim, cfg.hidden_dims, seed=seed)
-    stats = run_episodes(lambda: gym.make(env_id), policy, episodes, seed=seed)
+    stats = run_episodes(lambda: make_env(env_id), policy, episodes, seed=seed)
     return {"return_mean": stats.mean, "return_std": stats.std, "length_mean": float(stats.lengths.mean())}
 
 
@@ -347,7 +346,7 @@ def train_behaviour(cfg: SACConfig, asset_dir: Path | None = None, log: Any = pr
     asset_dir.mkdir(parents=True, exist_ok=True)
     state_dir.mkdir(parents=True, exist_ok=True)
 
-    env = gym.make(info.env_id)
+    env = make_env(info.env_id)
     obs_dim = env.observation_space.shape[0]
     act_dim = env.action_space.shape[0]
     assert np.allclose(env.action_space.high, 1.0) and np.allclose(env.action_space.low, -1.0)

@@ -153,7 +153,7 @@ def env_shapes(env_id: str) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
     Cached per id because building a MuJoCo env costs a fraction of a second.
     """
     try:
-        env = gym.make(env_id)
+        env = evaluation.make_env(env_id)
     except gym.error.Error as e:
         warnings.warn(f"cannot check the dataset against {env_id!r}: {e}", stacklevel=2)
         return None

@@ -23,7 +23,7 @@ from raorl.data.build.manifest import Segment
 from raorl.data.build.rollout import Episode
 from raorl.data.minari_io import read_episodes
 from raorl.data.registry import SMALL_SUFFIX
-from raorl.evaluation import normalized_score
+from raorl.evaluation import make_env, normalized_score
 
 ALGORITHM_NAME = "SAC (raorl.data.behaviour)"
 
@@ -98,7 +98,7 @@ def write_minari(dataset_id: str, episodes: Sequence[Episode], env_id: str, ref:
            description: str, extra: dict[str, Any], root: Path, overwrite: bool) -> None:
     """Write with Minari's own writer into a hidden staging folder of ``root``, then move it in place,
     so that an interrupted build never leaves a half-written dataset behind."""
-    env = gym.make(env_id)
+    env = make_env(env_id)
     space = env.observation_space
     # float32 as in D4RL's files: halves the size, and loaders train in float32 anyway
     obs_space = gym.spaces.Box(space.low.astype(np.float32), space.high.astype(np.float32), dtype=np.float32)

@@ -8,13 +8,13 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
-import gymnasium as gym
 import jax
 import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
 from raorl.data.behaviour import sac_act
+from raorl.evaluation import make_env
 
 MAX_LANES = 32
 """Most environments stepped in lock-step. The actor always sees a batch of this many rows (idle
@@ -77,7 +77,7 @@ def rollout(
     tag = _stream_tag(label)
     stream_key = jax.random.fold_in(jax.random.PRNGKey(seed), tag)
     params = jax.tree_util.tree_map(jnp.asarray, params)
-    envs = [gym.make(env_id) for _ in range(min(MAX_LANES, math.ceil(steps / 1000)))]
+    envs = [make_env(env_id) for _ in range(min(MAX_LANES, math.ceil(steps / 1000)))]
     n_lanes = len(envs)
     max_len = envs[0].spec.max_episode_steps or steps
     obs_dim = envs[0].observation_space.shape[0]
