@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from raorl.env_ids import GOAL_ANT_ENV_ID, adroit_env_id, antmaze_env_id
+
 # D4RL's reference returns (random policy, expert policy) per environment family, from
 # d4rl/infos.py; used by the normalised score 100 * (R - min) / (max - min).
 REF_SCORES: dict[str, tuple[float, float]] = {
@@ -37,21 +39,6 @@ ADROIT_LEVELS: tuple[str, ...] = ("human", "cloned", "expert")
 def antmaze_maze(level: str) -> str:
     """The maze of an AntMaze level: umaze-diverse -> umaze."""
     return level.split("-")[0]
-
-
-def antmaze_env_id(maze: str, d4rl_frame: bool = True) -> str:
-    """The raorl task of D4RL's AntMaze evaluation in ``maze`` (raorl.envs), in D4RL's frame or
-    Gymnasium-Robotics' (Minari's data)."""
-    return f"raorl/antmaze-{maze}-v2" if d4rl_frame else f"raorl/antmaze-{maze}-gymnasium-v2"
-
-
-def adroit_env_id(task: str) -> str:
-    """The raorl task of D4RL's v1 hand task ``task`` (raorl.envs)."""
-    return f"raorl/{task}-v1"
-
-
-GOAL_ANT_ENV_ID = "raorl/GoalAnt-v0"
-"""The goal-reaching ant the AntMaze behaviour policy trains on (raorl.envs.goal_ant)."""
 
 
 def evaluation_env_id(family: str | None, level: str | None, minari: bool = False) -> str | None:

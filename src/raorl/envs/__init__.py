@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from raorl.data.registry import GOAL_ANT_ENV_ID, adroit_env_id, antmaze_env_id
+from raorl.env_ids import GOAL_ANT_ENV_ID, adroit_env_id, antmaze_env_id
 from raorl.envs.adroit import EPISODE_STEPS as ADROIT_STEPS
 from raorl.envs.antmaze import EPISODE_STEPS as ANTMAZE_STEPS
 
