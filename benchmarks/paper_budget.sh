@@ -9,8 +9,8 @@
 # job; the script checks jax.devices() first and stops if JAX sees no GPU (RAORL_ALLOW_CPU=1 runs
 # it anyway: at the CPU speeds in cpu_protocol.yaml, about 4 days on 2 cores). Expected time on one
 # modern GPU: about 10 minutes for both trials, from the fused lax.scan + vmap update (a few
-# thousand 4-seed updates per second) plus 20 evaluations per trial. This was NOT measured (no GPU
-# was available to the session that wrote it); each trial's DONE file records its duration_s.
+# thousand 4-seed updates per second) plus 20 evaluations per trial. This was NOT measured (it has not
+# been run on a GPU yet); each trial's DONE file records its duration_s.
 # STEPS and EVAL_EVERY in the environment shrink the budget for a smoke test.
 #
 # Results use the sweep layout (OUT/trials/<name>/, as `raorl sweep`), so `raorl report OUT`

@@ -12,8 +12,8 @@ from raorl.checkpoint import atomic_write_bytes
 from raorl.sweep.grid import expand_grid, select_trials
 from raorl.sweep.ray_backend import run_on_ray
 from raorl.sweep.spec import SPEC_FILE, SweepSpec, spec_record
-from raorl.sweep.status import ERROR_FILE, TrialStatus, format_status, sweep_status, trial_dir
 from raorl.sweep.lock import TrialBusy
+from raorl.sweep.status import ERROR_FILE, TrialStatus, format_status, sweep_status, trial_dir
 from raorl.sweep.trial import Log, first_line, run_trial
 
 
@@ -38,8 +38,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     """Run every trial of ``spec`` that is not complete in ``out_dir``; rerun the same call to resume.
 
     ``only`` (shell patterns of trial names) restricts this call to the matching trials, run in the
-    order of the patterns, e.g. to finish the pairs of one dataset first when a machine is lent for
-    a few hours.
+    order of the patterns, e.g. to finish the pairs of one dataset first when a machine is available
+    for only a few hours.
 
     ``backend="ray"`` runs trials on Ray Tune, one CPU each, on this machine or on the cluster at
     ``address`` (then ``out_dir`` and dataset files must be on storage every node sees);
