@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from raorl.report import find_runs
-from raorl.report.compute import compute, run_time
+from raorl.report.compute import compute, run_time, run_times
 from raorl.report.progress import progress
 
 ME = "raorl/hopper/medium-expert-v0"
@@ -51,7 +51,7 @@ def test_run_time_by_hand(runs: list) -> None:
 
 
 def test_compute_section(runs: list) -> None:
-    text = "\n".join(compute(runs))
+    text = "\n".join(compute(run_times(runs)))
     hours = (22.0 + 10.0 + 6.0) / 3600
     assert text.startswith("## Compute")
     assert f"3 runs: **{hours:.2f} hours** of training and evaluation and {90 / 3600:.2f} of robustness sweeps" in text
@@ -62,7 +62,7 @@ def test_compute_section(runs: list) -> None:
 
 
 def test_no_section_without_timings(runs: list) -> None:
-    assert compute([r for r in runs if r.run_dir.name == "d"]) == []
+    assert compute(run_times([r for r in runs if r.run_dir.name == "d"])) == []
 
 
 def test_progress_estimates_the_rest_from_the_finished_trials(tmp_path: Path) -> None:
@@ -75,7 +75,7 @@ def test_progress_estimates_the_rest_from_the_finished_trials(tmp_path: Path) ->
     partial = write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s1", "rebrac", [{"wall_s": 3000.0}])
     (partial / "checkpoint").mkdir()
     (partial / "checkpoint" / "meta.json").write_text(json.dumps({"step": 100}))
-    lines = progress(tmp_path, find_runs(tmp_path))
+    lines = progress(tmp_path, run_times(find_runs(tmp_path)))
     assert "1 of the 4 trials of sweep `unit` have finished" in lines[2]
     assert lines[-2] == ("At the mean training time of each method's finished trials (Compute), the rest needs about 1.0"
                          " more hours of one process, robustness sweeps not included; not counted: RAORL (no finished"

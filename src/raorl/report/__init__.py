@@ -32,7 +32,7 @@ from pathlib import Path
 from raorl.commands.report import ReportArgs
 from raorl.markdown import count, demote, splice_block
 from raorl.report.claims import claims, score_comparisons, statistics
-from raorl.report.compute import compute
+from raorl.report.compute import compute, run_times
 from raorl.report.figures import learning_curves, robustness_figures
 from raorl.report.progress import progress
 from raorl.report.runs import Method, Run, find_robustness, find_runs, load_run_result
@@ -73,8 +73,9 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     # the sections the README block shares with report.md, computed once
     # their bootstraps are drawn once, for the claims and the statistics; seeds still training are left out
     comparisons = score_comparisons(final_scores(runs, finished_only=True))
-    summary = [*progress(results_dir, runs), *claims(comparisons, pairs), *table1(scores), *ablation(scores),
-               *compute(runs)]
+    timed = run_times(runs)  # read once for the progress estimate and the compute table
+    summary = [*progress(results_dir, timed), *claims(comparisons, pairs), *table1(scores), *ablation(scores),
+               *compute(timed)]
     details = [*statistics(comparisons), *adversary_strength(runs)]
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),

@@ -30,6 +30,8 @@ class RunTime:
     """Robustness sweeps run by its sweep trial; None where not recorded."""
     measured: bool
     """Every interval carried its wall time (else the time is the lower bound the module docstring describes)."""
+    finished: bool
+    """A sweep trial whose DONE marker exists."""
 
 
 def run_time(run: Run) -> RunTime | None:
@@ -50,33 +52,39 @@ def run_time(run: Run) -> RunTime | None:
         previous = step
     marker = read_done(run.run_dir)
     if marker is None:
-        return RunTime(total, None, measured)
+        return RunTime(total, None, measured, finished=False)
     if not measured:
         total = max(total, float(marker.get("duration_s", 0.0)))
     robustness = marker.get("robustness_s")
-    return RunTime(total, None if robustness is None else float(robustness), measured)
+    return RunTime(total, None if robustness is None else float(robustness), measured, finished=True)
+
+
+Timed = Sequence[tuple[Run, RunTime | None]]
+"""Runs with their :func:`run_time`, computed once for every section that reads them."""
+
+
+def run_times(runs: Sequence[Run]) -> list[tuple[Run, RunTime | None]]:
+    return [(run, run_time(run)) for run in runs]
 
 
 def _hours(h: float) -> str:
     return f"{h:.1f}" if h >= 1 else f"{h:.2f}"
 
 
-def mean_train_s(runs: Sequence[Run]) -> dict[Method, float]:
+def mean_train_s(timed: Timed) -> dict[Method, float]:
     """Per method, the mean training time of its finished runs (a sweep trial's DONE marker exists)."""
     times: dict[Method, list[float]] = defaultdict(list)
-    for run in runs:
-        t = run_time(run)
-        if t is not None and read_done(run.run_dir) is not None:
+    for run, t in timed:
+        if t is not None and t.finished:
             times[run.method].append(t.train_s)
     return {method: sum(ts) / len(ts) for method, ts in times.items()}
 
 
-def compute(runs: Sequence[Run]) -> list[str]:
+def compute(timed: Timed) -> list[str]:
     """The Compute section: per method the runs' time (minutes each, hours in all); no lines without timings."""
     times: dict[str, list[RunTime]] = defaultdict(list)
     untimed = 0
-    for run in runs:
-        t = run_time(run)
+    for run, t in timed:
         if t is None:
             untimed += 1
         else:

@@ -2,20 +2,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
 
 from raorl.markdown import count, table
-from raorl.report.compute import mean_train_s
-from raorl.report.runs import Method, Run
+from raorl.report.compute import Timed, mean_train_s
+from raorl.report.runs import Method
 from raorl.report.scores import dataset_order
 from raorl.sweep import SPEC_FILE, expand_grid, load_sweep_spec, seed_range, sweep_status
 
 
-def progress(results_dir: Path, runs: Sequence[Run] = ()) -> list[str]:
+def progress(results_dir: Path, timed: Timed = ()) -> list[str]:
     """How much of the sweep whose spec is ``results_dir/sweep.json`` has finished, and what is left,
     grouped by dataset and method (seeds not started are listed bare, the others with their state),
-    with the training time the rest needs at the mean time of the method's finished ``runs``;
+    with the training time the rest needs at the mean time of the method's finished runs (``timed``);
     no lines for a directory that is not a sweep's output.
 
     A trial counts as finished when its DONE marker holds every robustness sweep the spec asks of it
@@ -26,7 +25,7 @@ def progress(results_dir: Path, runs: Sequence[Run] = ()) -> list[str]:
         return []
     spec = load_sweep_spec(spec_path)
     trials = expand_grid(spec)
-    per_method = mean_train_s(runs)
+    per_method = mean_train_s(timed)
     left: dict[tuple[str, str], list[str]] = {}
     need_s, unknown = 0.0, set()
     for trial, status in zip(trials, sweep_status(trials, results_dir)):

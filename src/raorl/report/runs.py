@@ -65,14 +65,19 @@ class Run:
     """metrics.jsonl rows."""
 
     @property
+    def last_rows(self) -> dict[int, dict[str, Any]]:
+        """seed -> the metrics row of its last evaluation."""
+        out: dict[int, dict[str, Any]] = {}
+        for row in self.history:
+            seed = int(row["seed"])
+            if seed not in out or int(row["step"]) >= int(out[seed]["step"]):
+                out[seed] = row
+        return out
+
+    @property
     def final(self) -> dict[int, tuple[int, float]]:
         """seed -> (step, normalised score) of its last evaluation."""
-        out: dict[int, tuple[int, float]] = {}
-        for row in self.history:
-            seed, step = int(row["seed"]), int(row["step"])
-            if seed not in out or step >= out[seed][0]:
-                out[seed] = (step, float(row["score_mean"]))
-        return out
+        return {seed: (int(row["step"]), float(row["score_mean"])) for seed, row in self.last_rows.items()}
 
 
 def _read_json(path: Path) -> Any:

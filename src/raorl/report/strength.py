@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
@@ -28,12 +27,9 @@ def adversary_strength(runs: Sequence[Run]) -> list[str]:
     for run in runs:
         if not run.method.adversary:
             continue
-        last: dict[int, dict[str, Any]] = {}
-        for row in sorted(run.history, key=lambda r: int(r["step"])):
-            if "adv_value_drop" in row and "q_mean" in row:
-                last[int(row["seed"])] = row
-        if last:
-            cells[(run.dataset, run.method)] += [(float(r["adv_value_drop"]), float(r["q_mean"])) for r in last.values()]
+        cells[(run.dataset, run.method)] += [(float(r["adv_value_drop"]), float(r["q_mean"]))
+                                             for r in run.last_rows.values() if "adv_value_drop" in r and "q_mean" in r]
+    cells = {key: values for key, values in cells.items() if values}
     if not cells:
         return []
     rows = []
