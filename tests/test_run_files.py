@@ -166,3 +166,22 @@ def test_upgrade_of_an_old_run_reproduces_its_scores(hopper_hdf5: Path, tmp_path
     assert load_run(old).has_critic is keep_state
     # a second pass finds nothing left to do
     assert main(["upgrade", str(tmp_path / "folder")]) == 0
+
+
+def test_upgrade_adds_the_data_record_and_leaves_the_rest_alone(trained: Path, tmp_path: Path) -> None:
+    from raorl.cli import main
+
+    run = committed_copy(trained, tmp_path / "folder" / "run")
+    cfg = json.loads((run / "config.json").read_text())
+    data = cfg.pop("data")
+    (run / "config.json").write_text(json.dumps(cfg))
+    agents = {p.name: p.read_bytes() for p in run.glob("agent_seed*.safetensors")}
+    assert main(["upgrade", str(tmp_path / "folder")]) == 0
+    upgraded = json.loads((run / "config.json").read_text())
+    assert upgraded["data"] == data and upgraded["upgraded"] == {"data": "computed from the dataset as rebuilt at "
+                                                                          "upgrade time"}
+    assert {k: v for k, v in upgraded.items() if k not in ("data", "upgraded")} == cfg
+    assert {p.name: p.read_bytes() for p in run.glob("agent_seed*.safetensors")} == agents
+    before = (run / "config.json").read_bytes()
+    assert main(["upgrade", str(tmp_path / "folder")]) == 0  # nothing left to do
+    assert (run / "config.json").read_bytes() == before

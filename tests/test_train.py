@@ -11,6 +11,7 @@ import pytest
 
 from raorl import train as train_mod
 from raorl.cli import main
+from raorl.data import load
 from raorl.train import TrainConfig, TrainingDiverged, load_checkpoint, load_run, train
 
 # tiny networks keep compile and update time to seconds
@@ -41,6 +42,9 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     assert any((out / "tb").iterdir())
     cfg = json.loads((out / "config.json").read_text())
     assert cfg["train"]["adversary"] is True and cfg["env_id"] == "Hopper-v5"
+    ds = load(hopper_hdf5)
+    assert cfg["data"] == {"transitions": ds.stats.n_transitions, "episodes": ds.stats.n_episodes,
+                           "return_mean": ds.stats.return_mean, "level": ds.data_level}
 
 
 def test_seeds_differ_and_are_reproducible(hopper_hdf5: Path, tmp_path: Path) -> None:

@@ -1,4 +1,4 @@
-"""Bring run directories written before agent files existed to the self-contained layout (``raorl upgrade``).
+"""Bring run directories of earlier layouts to the current one (``raorl upgrade``).
 
 Earlier runs committed ``actor_seed<k>.safetensors`` (float32 actor parameters only) and a
 config.json without the observation mean, and evaluation needed the git-ignored training state.
@@ -12,8 +12,11 @@ exported and attacked with random noise or changed dynamics, but not with the mi
 The observation mean comes from the dataset the run names (it must be loadable). For the
 algorithms that normalise states (TD3+BC, IQL) the networks see it, so where the dataset on disk
 is a rebuild that differs slightly from the training data, re-evaluation differs slightly too;
-CORL's ReBRAC does not normalise, and its runs re-evaluate exactly. What was done is recorded in
-config.json under ``upgraded``.
+CORL's ReBRAC does not normalise, and its runs re-evaluate exactly.
+
+Runs written before config.json recorded the training data's size and own level (``data``, see
+:func:`raorl.train.data_record`) gain it from the same dataset, so that the report can say where a
+base algorithm ended below its data. What was done is recorded in config.json under ``upgraded``.
 """
 
 from __future__ import annotations
@@ -36,64 +39,83 @@ equal but not bit-equal rollouts (measured: up to 5.6% on halfcheetah-medium-rep
 
 def find_old_runs(paths: tuple[Path, ...]) -> list[Path]:
     """Run directories (config.json with a train block) under ``paths`` whose config.json lacks the observation
-    mean: the earlier layout. A run written in the new layout is never touched, even unfinished."""
+    mean (the earlier layout) or the data record (``data``, written since the report sets results against the
+    data's own level). Nothing else of a run in the current layout is touched, even unfinished: training never
+    rewrites config.json after its start."""
     found = []
     for root in paths:
         for cfg in sorted([root / "config.json"] if (root / "config.json").exists() else root.rglob("config.json")):
             record = json.loads(cfg.read_text())
-            if isinstance(record, dict) and "train" in record and "obs_mean" not in record:
+            if isinstance(record, dict) and "train" in record and not {"obs_mean", "data"} <= record.keys():
                 found.append(cfg.parent)
     return found
 
 
 def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = True) -> str:
-    """Complete one old run's config.json, and write agent files where the training state allows; returns what was done."""
-    from raorl.train import STATE_FILE, load_checkpoint, read_run_config, save_agents
+    """Complete one run's config.json (observation mean, data record), and for the earlier layout write agent
+    files where the training state allows; returns what was done."""
+    from raorl.train import read_run_config
 
     config, _, _ = read_run_config(run_dir)
-    t = config["train"]
-    seeds = list(range(t["seed"], t["seed"] + t["seeds"]))
-    mean_note = "recorded at training" if "obs_mean" in config else (
-        "computed from the dataset as rebuilt at upgrade time, which may differ slightly from the training data")
-    config["obs_mean"] = _dataset_mean(config, run_dir).tolist()
-    config["train"] = {k: v for k, v in t.items() if k not in ("out", "resume")}
-    from_state = (run_dir / "checkpoint" / STATE_FILE).exists()
-    if from_state:
-        save_agents(run_dir, load_checkpoint(run_dir)[0], seeds[0], dtype, critic)
-        weights = f"agent files from checkpoint/state.msgpack ({dtype}, {'with' if critic else 'without'} critic)"
-    else:
-        for seed in seeds:
-            if not legacy_actor_path(run_dir, seed).exists():
-                raise FileNotFoundError(f"{legacy_actor_path(run_dir, seed)}: no such file, and no training state "
-                                        f"to upgrade {run_dir} from")
-        weights = "actor_seed*.safetensors kept (float32 actor only)"
-    config["upgraded"] = {"weights": weights, "obs_mean": mean_note}
+    upgraded = dict(config.get("upgraded", {}))
+    done = []
+    from_state = False
+    if "obs_mean" not in config:
+        weights, from_state = _agent_files(run_dir, config, dtype, critic)
+        config["obs_mean"] = _dataset_facts(config, run_dir)[0].tolist()
+        upgraded |= {"weights": weights, "obs_mean": "computed from the dataset as rebuilt at upgrade time, which "
+                     "may differ slightly from the training data"}
+        done.append(weights)
+    if "data" not in config:
+        config["data"] = _dataset_facts(config, run_dir)[1]
+        upgraded["data"] = "computed from the dataset as rebuilt at upgrade time"
+        done.append(f"data level {config['data']['level']} from the dataset")
+    config["train"] = {k: v for k, v in config["train"].items() if k not in ("out", "resume")}
+    config["upgraded"] = upgraded
     atomic_write_bytes(run_dir / "config.json", json.dumps(config, indent=1).encode())
     if from_state:  # last, so that a run stopped half-way still has what the next upgrade reads
-        for seed in seeds:
+        t = config["train"]
+        for seed in range(t["seed"], t["seed"] + t["seeds"]):
             legacy_actor_path(run_dir, seed).unlink(missing_ok=True)
-    return f"{run_dir}: {weights}"
+    return f"{run_dir}: {'; '.join(done)}"
 
 
-def _dataset_mean(config: dict, run_dir: Path) -> np.ndarray:
-    if "obs_mean" in config:
-        return np.asarray(config["obs_mean"], np.float32)
+def _agent_files(run_dir: Path, config: dict, dtype: WeightsDtype, critic: bool) -> tuple[str, bool]:
+    """Agent files of an earlier-layout run from its training state, if still on disk: (what was done, from the state)."""
+    from raorl.train import STATE_FILE, load_checkpoint, save_agents
+
+    t = config["train"]
+    seeds = list(range(t["seed"], t["seed"] + t["seeds"]))
+    if (run_dir / "checkpoint" / STATE_FILE).exists():
+        save_agents(run_dir, load_checkpoint(run_dir)[0], seeds[0], dtype, critic)
+        return f"agent files from checkpoint/state.msgpack ({dtype}, {'with' if critic else 'without'} critic)", True
+    for seed in seeds:
+        if not legacy_actor_path(run_dir, seed).exists():
+            raise FileNotFoundError(f"{legacy_actor_path(run_dir, seed)}: no such file, and no training state "
+                                    f"to upgrade {run_dir} from")
+    return "actor_seed*.safetensors kept (float32 actor only)", False
+
+
+def _dataset_facts(config: dict, run_dir: Path) -> tuple[np.ndarray, dict]:
+    """(observation mean, data record) of the dataset a run names, checked to be the one it was trained on."""
     try:
-        mean, std = _dataset_moments(config["dataset"])
+        mean, std, data = _dataset_summary(config["dataset"])
     except Exception as err:  # noqa: BLE001 - the reason is passed on with the run it concerns
-        raise ValueError(f"{run_dir}: the observation mean is not in config.json and dataset "
+        raise ValueError(f"{run_dir}: config.json lacks what raorl upgrade adds and dataset "
                          f"{config['dataset']!r} cannot be loaded to compute it ({err})") from err
     rel = float(np.max(np.abs(std - np.asarray(config["obs_std"])) / np.asarray(config["obs_std"])))
     if rel > MAX_STD_MISMATCH:
         raise ValueError(f"{run_dir}: dataset {config['dataset']!r} on disk is not the one the run was trained on "
                          f"(its state std differs from config.json's obs_std by up to {rel:.1%})")
-    return mean
+    return mean, data
 
 
 @functools.cache
-def _dataset_moments(name: str) -> tuple[np.ndarray, np.ndarray]:
-    """(obs_mean, obs_std) of a dataset, loaded once per upgrade process (the seeds of a sweep share it)."""
+def _dataset_summary(name: str) -> tuple[np.ndarray, np.ndarray, dict]:
+    """(obs_mean, obs_std, config.json's data record) of a dataset, loaded once per upgrade process (the seeds
+    and methods of a sweep share it)."""
     from raorl.data import load
+    from raorl.train import data_record
 
-    stats = load(name).stats
-    return stats.obs_mean.astype(np.float32), stats.obs_std.astype(np.float32)
+    ds = load(name)
+    return ds.stats.obs_mean.astype(np.float32), ds.stats.obs_std.astype(np.float32), data_record(ds)

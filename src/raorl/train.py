@@ -226,7 +226,14 @@ def run_record(cfg: TrainConfig, acfg: Any, ds: TransitionDataset) -> dict[str, 
             "ref_min_score": ds.ref_min_score, "ref_max_score": ds.ref_max_score,
             "obs_dim": int(ds.observations.shape[1]), "act_dim": int(ds.actions.shape[1]),
             "obs_mean": ds.stats.obs_mean.tolist(), "obs_std": ds.stats.obs_std.tolist(),
-            "state_diff": ds.stats.state_diff.tolist(), "versions": _versions()}
+            "state_diff": ds.stats.state_diff.tolist(), "data": data_record(ds), "versions": _versions()}
+
+
+def data_record(ds: TransitionDataset) -> dict[str, Any]:
+    """config.json's ``data``: the training data's size and own level (TransitionDataset.data_level), which the
+    report sets each result against (a base algorithm that ends below its data has not learned)."""
+    return {"transitions": ds.stats.n_transitions, "episodes": ds.stats.n_episodes,
+            "return_mean": ds.stats.return_mean, "level": ds.data_level}
 
 
 def stored_actors(states: Any, dtype: WeightsDtype) -> Any:

@@ -136,6 +136,13 @@ def test_normalized_score_uses_d4rl_references(write_d4rl) -> None:
     assert ds.normalized_score(1607.013848) == pytest.approx(50.0)
 
 
+def test_data_level_is_the_normalised_mean_return(write_d4rl) -> None:
+    ds = load(write_d4rl("hopper-medium-v2.hdf5"))
+    # returns 100, 180, 190 (mean 156.7): 100 * (156.667 + 20.272305) / 3254.572305
+    assert ds.data_level == pytest.approx(100 * (470 / 3 + 20.272305) / 3254.572305)
+    assert make_dataset(np.zeros((2, 1)), np.ones((2, 1)), np.ones(2), [2]).data_level is None
+
+
 def test_normalized_score_without_references_raises() -> None:
     ds = make_dataset(np.zeros((2, 1)), np.ones((2, 1)), np.ones(2), [2])
     with pytest.raises(DatasetError, match="hand: field 'ref_min_score'"):

@@ -260,6 +260,14 @@ def test_data_info_shows_success_and_coverage(minari_copy, capsys: pytest.Captur
     assert not any(ln.startswith("success") for ln in describe(load(PEN_ID)).splitlines())
 
 
+def test_data_level_is_the_success_rate_for_antmaze_and_the_normalised_return_otherwise(minari_copy) -> None:
+    minari_copy(ANTMAZE_ID)
+    minari_copy(PEN_ID)
+    ant, pen = load(ANTMAZE_ID), load(PEN_ID)
+    assert ant.data_level == pytest.approx(100 * success_rate(ant.rewards, ant.episode_starts))
+    assert pen.data_level == pytest.approx(float(pen.normalized_score(pen.stats.return_mean)))
+
+
 # ------------------------------------------------------------------ CORL's reward conventions, recorded
 
 

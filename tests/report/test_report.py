@@ -16,13 +16,17 @@ ME, MED = "raorl/hopper/medium-expert-v0", "raorl/hopper/medium-v0"
 
 
 def write_run(root: Path, name: str, dataset: str, algo: str, adversary: bool, finals: list[float],
-              steps: int = 100, last_step: int | None = None, batch: int = 256) -> Path:
-    """A run directory as raorl.train writes it: config.json and metrics.jsonl with two evaluations."""
+              steps: int = 100, last_step: int | None = None, batch: int = 256,
+              data_level: float | None = None) -> Path:
+    """A run directory as raorl.train writes it: config.json and metrics.jsonl with two evaluations; without
+    ``data_level``, the config.json of a run that predates the data record."""
     run = root / "trials" / name
     run.mkdir(parents=True)
     config = {"train": {"dataset": dataset, "algo": algo, "adversary": adversary, "eps": None, "alpha": None,
                         "steps": steps, "seeds": len(finals), "seed": 0, "set": []},
               "algo": {"batch_size": batch}, "dataset": dataset, "env_id": "Hopper-v5"}
+    if data_level is not None:
+        config["data"] = {"transitions": 1000, "episodes": 10, "return_mean": 1.0, "level": data_level}
     (run / "config.json").write_text(json.dumps(config))
     last = steps if last_step is None else last_step
     # the earlier evaluation is deliberately different: only the last one of each seed counts
@@ -370,3 +374,46 @@ def test_a_bad_paper_results_file_names_the_field() -> None:
         parse_results(bad, "results.yaml")
     with pytest.raises(ValueError, match=r"results\.yaml: field attack: required"):
         parse_results({k: v for k, v in good.items() if k != "attack"}, "results.yaml")
+
+
+def test_data_column_and_learned_section_from_the_recorded_levels(tmp_path: Path) -> None:
+    write_run(tmp_path, "me_base", ME, "rebrac", False, [50.0, 52.0, 54.0], data_level=45.0)
+    write_run(tmp_path, "me_adv", ME, "rebrac", True, [60.0, 60.0, 60.0], data_level=45.0)
+    write_run(tmp_path, "med_base", MED, "rebrac", False, [20.0, 21.0, 22.0], data_level=28.4)
+    write_run(tmp_path, "med_adv", MED, "rebrac", True, [30.0, 30.0, 30.0], data_level=28.4)
+    make_report(tmp_path)
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert header_of(text, "## Table 1")[:2] == ["Dataset", "Data"]
+    assert row_of(text, MED, "## Table 1")[:3] == [MED, "28.4", "30.0 ± 0.0"]
+    assert row_of(text, "Average", "## Table 1")[:2] == ["Average", "36.7 (2)"]
+    heading = "## Did the base algorithms learn?"
+    assert header_of(text, heading) == ["Dataset", "Data", "ReBRAC"]
+    assert row_of(text, ME, heading)[2].endswith("] above the data")
+    assert row_of(text, MED, heading)[2].startswith("21.0 [") and row_of(text, MED, heading)[2].endswith("] below the data")
+    assert "Below the data, so not learned at this budget: ReBRAC on raorl/hopper/medium-v0 (21.0 [" in text
+    claims = text[text.index("## Claims"):text.index(heading)]
+    # over both datasets RAORL wins every pair: P = 1; without hopper-medium it still does, on one dataset
+    assert "P(RAORL > ReBRAC) = 1.00 [1.00, 1.00]" in claims and "(2 datasets x 3 vs 3 seeds)" in claims
+    assert ("  - without the datasets where ReBRAC ended below its data (raorl/hopper/medium-v0): **held**: "
+            "P(RAORL > ReBRAC) = 1.00 [1.00, 1.00]; mean 60.0 [60.0, 60.0] vs 52.0 [") in claims
+    assert "(1 dataset x 3 vs 3 seeds)" in claims
+
+
+def test_no_data_column_for_runs_without_the_data_record(results: Path) -> None:
+    make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    assert header_of(text, "## Table 1")[1] == "RAORL"
+    assert "## Did the base algorithms learn?" not in text
+
+
+def test_a_dataset_still_coming_in_does_not_cut_the_others_down(tmp_path: Path) -> None:
+    write_run(tmp_path, "me_base", ME, "rebrac", False, [50.0, 50.0, 50.0])
+    write_run(tmp_path, "me_adv", ME, "rebrac", True, [60.0, 61.0, 62.0])
+    write_run(tmp_path, "med_base", MED, "rebrac", False, [80.0])  # one seed so far
+    write_run(tmp_path, "med_adv", MED, "rebrac", True, [10.0])
+    make_report(tmp_path)
+    text = (tmp_path / "report" / "report.md").read_text()
+    # the comparison keeps medium-expert's three seeds and names hopper-medium as left out; the
+    # earlier rule (every dataset cut to its smallest seed count) would have read 2 datasets x 1 seed
+    assert ("- RAORL >= ReBRAC (final score): **held**: P(RAORL > ReBRAC) = 1.00 [1.00, 1.00]; mean 61.0 [") in text
+    assert "(1 dataset x 3 vs 3 seeds; left out with fewer seeds so far: raorl/hopper/medium-v0 (1 seed))." in text

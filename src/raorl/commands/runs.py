@@ -45,7 +45,8 @@ class ExportArgs:
 
 @dataclass(frozen=True)
 class UpgradeArgs:
-    """Make run directories of the earlier layout (actor_seed*.safetensors) readable without their training state."""
+    """Bring run directories of earlier layouts to the current one: readable without their training state (runs with
+    actor_seed*.safetensors), and with the data's own level in config.json (runs written before it was recorded)."""
 
     runs: tyro.conf.Positional[tuple[Path, ...]]
     """Run directories, or folders searched for run directories (any depth)."""

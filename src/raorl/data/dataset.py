@@ -329,6 +329,20 @@ class TransitionDataset:
             _write_cached_stats(self.stats_key, stats, self.source)
         return stats
 
+    @cached_property
+    def data_level(self) -> float | None:
+        """The data's own score in the units evaluation reports: for AntMaze the share of episodes that
+        reach the goal x 100 (D4RL's AntMaze normalisation is success x 100), otherwise the D4RL-normalised
+        mean episode return (the "behaviour" level a learned policy is expected to reach at least).
+        None without reference scores."""
+        from raorl.data.antmaze.summary import frame_of, success_rate
+
+        if frame_of(self.spec) is not None:
+            return 100.0 * success_rate(self.rewards, self.episode_starts)
+        if self.ref_min_score is None or self.ref_max_score is None:
+            return None
+        return float(self.normalized_score(self.stats.return_mean))
+
     def normalized_score(self, returns: np.ndarray | float) -> np.ndarray:
         """D4RL's 100 * (R - ref_min) / (ref_max - ref_min) (Fu et al., 2020) with this dataset's references."""
         if self.ref_min_score is None or self.ref_max_score is None:

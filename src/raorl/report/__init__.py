@@ -11,7 +11,9 @@ written by ``raorl train`` and by each trial of ``raorl sweep``) and every robus
 * robustness (Section 5.3, Table 2 right, Figure 2): score per attack radius or dynamics ratio, and
   each method's area under the curve with its interval;
 * claims: whether the paper's qualitative claims held, did not hold or were inconclusive in these
-  results, judged on rliable's probability of improvement and its interval (:mod:`raorl.report.claims`);
+  results, judged on rliable's probability of improvement and its interval (:mod:`raorl.report.claims`),
+  read again without the datasets where the base algorithm ended below its data;
+* whether each base algorithm learned: its final score against the data's own level (:mod:`raorl.report.learned`);
 * statistics: per comparison, aggregate mean and IQM with 95% stratified bootstrap intervals, and
   each dataset's mean, std and interval;
 * adversary strength: how far the adversary moves the Bellman target (:mod:`raorl.report.strength`);
@@ -34,6 +36,8 @@ from raorl.markdown import count, demote, splice_block
 from raorl.report.claims import claims, score_comparisons, statistics
 from raorl.report.compute import compute, run_times
 from raorl.report.figures import learning_curves, robustness_figures
+from raorl.report.learned import data_levels, learned
+from raorl.report.learned import section as learned_section
 from raorl.report.progress import progress
 from raorl.report.runs import Method, Run, find_robustness, find_runs, load_run_result
 from raorl.report.scores import Score, final_scores, task_of
@@ -72,10 +76,13 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     figures = curve_pngs + robustness_pngs
     # the sections the README block shares with report.md, computed once
     # their bootstraps are drawn once, for the claims and the statistics; seeds still training are left out
-    comparisons = score_comparisons(final_scores(runs, finished_only=True))
+    finished = final_scores(runs, finished_only=True)
+    comparisons = score_comparisons(finished)
     timed = run_times(runs)  # read once for the progress estimate and the compute table
-    summary = [*progress(results_dir, timed), *claims(comparisons, pairs), *table1(scores), *ablation(scores),
-               *compute(timed)]
+    levels = data_levels(runs)
+    standings = learned(finished, levels)
+    summary = [*progress(results_dir, timed), *claims(comparisons, pairs, standings),
+               *learned_section(standings, levels), *table1(scores, levels), *ablation(scores), *compute(timed)]
     details = [*statistics(comparisons), *adversary_strength(runs)]
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),

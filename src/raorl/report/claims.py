@@ -18,6 +18,7 @@ import numpy as np
 
 from raorl import stats
 from raorl.markdown import count, table
+from raorl.report.learned import Learned, below_data
 from raorl.report.runs import Method, Run
 from raorl.report.scores import Score, dataset_order, method_order
 from raorl.report.tables import ATTACK_NAMES, SeedKey, robustness_curves
@@ -48,24 +49,43 @@ class Comparison:
     def improvement(self) -> stats.Estimate:
         return stats.probability_of_improvement(self.x, self.y)
 
+    def without(self, datasets: Iterable[str]) -> Comparison | None:
+        """The same comparison over the other datasets; None if none is left."""
+        keep = [i for i, d in enumerate(self.datasets) if d not in set(datasets)]
+        if not keep:
+            return None
+        return Comparison(self.a, self.b, tuple(self.datasets[i] for i in keep), self.x[:, keep], self.y[:, keep],
+                          self.note)
 
-def _matrix(cells: Sequence[Mapping[Any, float]]) -> tuple[np.ndarray, str]:
-    """(runs, tasks) from each task's per-seed values: the same number of runs per task, as rliable needs
-    (the first ``n`` seeds of each task, ``n`` the smallest count)."""
-    n = min(len(c) for c in cells)
+
+def _matrix(cells: Sequence[Mapping[Any, float]], n: int) -> tuple[np.ndarray, str]:
+    """(runs, tasks) from each task's per-seed values, the first ``n`` seeds of each: the same number of runs per
+    task, as rliable needs."""
     columns = [[c[k] for k in sorted(c)[:n]] for c in cells]
-    note = "" if all(len(c) == n for c in cells) else f"{n} seeds per dataset (the first {n} where a cell has more)"
+    note = "" if all(len(c) == n for c in cells) else f"the first {n} seeds where a dataset has more"
     return np.array(columns, dtype=np.float64).T, note
 
 
 def compare(cells: Mapping[str, tuple[Mapping[Any, float], Mapping[Any, float]]], a: Method, b: Method) -> Comparison | None:
-    """dataset -> (a's per-seed values, b's) as a comparison; None without a dataset holding both."""
-    datasets = tuple(sorted((d for d, (va, vb) in cells.items() if va and vb), key=dataset_order))
-    if not datasets:
+    """dataset -> (a's per-seed values, b's) as a comparison; None without a dataset holding both.
+
+    rliable needs as many runs of a method on every task: the comparison takes the datasets where both
+    cells have the most seeds (``n``, the largest count that both cells of some dataset reach) and the first
+    ``n`` seeds of each, so that a dataset whose trials are still coming in does not cut every other
+    dataset down to its count; the note names the datasets left out. With every cell complete, every
+    dataset is in."""
+    have = {d: min(len(va), len(vb)) for d, (va, vb) in cells.items() if va and vb}
+    if not have:
         return None
-    x, note_a = _matrix([cells[d][0] for d in datasets])
-    y, note_b = _matrix([cells[d][1] for d in datasets])
-    notes = [f"{m.label()}: {n}" for m, n in ((a, note_a), (b, note_b)) if n]
+    n = max(have.values())
+    datasets = tuple(sorted((d for d, k in have.items() if k == n), key=dataset_order))
+    x, note_a = _matrix([cells[d][0] for d in datasets], n)
+    y, note_b = _matrix([cells[d][1] for d in datasets], n)
+    notes = [f"{m.label()}: {note}" for m, note in ((a, note_a), (b, note_b)) if note]
+    left_out = sorted((d for d, k in have.items() if k < n), key=dataset_order)
+    if left_out:
+        names = ", ".join(f"{d} ({count(have[d], 'seed')})" for d in left_out)
+        notes.append(f"left out with fewer seeds so far: {names}")
     return Comparison(a, b, datasets, x, y, "; ".join(notes))
 
 
@@ -94,8 +114,19 @@ def _size(c: Comparison) -> str:
             + (f"; {c.note}" if c.note else ""))
 
 
-def claims(comparisons: Sequence[Comparison], pairs: Sequence[tuple[Run, Any]]) -> list[str]:
-    """The paper's claims, each held / did not hold / inconclusive / not tested, computed from the results."""
+def _reading(c: Comparison) -> str:
+    p, agg = c.improvement, c.aggregates
+    return (f"**{stats.verdict(p)}**: P({c.a.base_label} > {c.b.base_label}) = {p.text(2)}; mean "
+            f"{agg['a']['mean'].text()} vs {agg['b']['mean'].text()}, IQM {agg['a']['iqm'].text()} vs "
+            f"{agg['b']['iqm'].text()} ({_size(c)})")
+
+
+def claims(comparisons: Sequence[Comparison], pairs: Sequence[tuple[Run, Any]],
+           results: Sequence[Learned] = ()) -> list[str]:
+    """The paper's claims, each held / did not hold / inconclusive / not tested, computed from the results.
+
+    ``results`` (raorl.report.learned) adds a second reading of a final-score claim without the datasets
+    where the base algorithm ended below its data."""
     lines = ["## Claims", "",
              "Judged on P(A > B) with its 95% stratified bootstrap interval over datasets x seeds (rliable): held "
              "above 0.5, did not hold below, inconclusive when the interval contains 0.5.", ""]
@@ -107,10 +138,13 @@ def claims(comparisons: Sequence[Comparison], pairs: Sequence[tuple[Run, Any]]) 
             if label != "TD3+BC+RA":  # the paper's claims are always listed; the third only when tested
                 lines.append(f"- {what}: not tested (no dataset has both).")
             continue
-        p, agg = c.improvement, c.aggregates
-        lines.append(f"- {what}: **{stats.verdict(p)}**: P({label} > {base_label}) = {p.text(2)}; mean "
-                     f"{agg['a']['mean'].text()} vs {agg['b']['mean'].text()}, IQM {agg['a']['iqm'].text()} vs "
-                     f"{agg['b']['iqm'].text()} ({_size(c)}).")
+        lines.append(f"- {what}: {_reading(c)}.")
+        below = [d for d in below_data(results, c.b) if d in c.datasets]
+        if below:
+            rest = c.without(below)
+            where = f"without the datasets where {base_label} ended below its data ({', '.join(below)})"
+            lines.append(f"  - {where}: " + ("not testable (no dataset left)." if rest is None else
+                                             f"{_reading(rest)}."))
     lines += _attack_claims(pairs)
     return [*lines, ""]
 

@@ -63,6 +63,9 @@ class Run:
     """Minibatch size the algorithm used."""
     history: tuple[dict[str, Any], ...]
     """metrics.jsonl rows."""
+    data_level: float | None = None
+    """The training data's own level in normalised-score units (config.json's data.level); None where the run
+    predates that record (``raorl upgrade`` adds it) or the data have no reference scores."""
 
     @property
     def last_rows(self) -> dict[int, dict[str, Any]]:
@@ -109,6 +112,13 @@ class _AlgoRecord:
 
 
 @dataclass(frozen=True)
+class _DataRecord:
+    __pydantic_config__ = READS
+
+    level: float | None
+
+
+@dataclass(frozen=True)
 class _RunRecord:
     """What the report needs of a config.json (the file holds much more, which the report ignores)."""
 
@@ -117,6 +127,7 @@ class _RunRecord:
     dataset: str
     train: _TrainRecord
     algo: _AlgoRecord
+    data: _DataRecord | None = None
 
 
 @dataclass(frozen=True)
@@ -145,7 +156,8 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
     train = record.train
     method = Method(algo=train.algo, adversary=train.adversary, eps=train.eps, alpha=train.alpha, overrides=train.set)
     return Run(run_dir=run_dir, dataset=record.dataset, method=method, steps=train.steps,
-               batch_size=record.algo.batch_size, history=tuple(rows))
+               batch_size=record.algo.batch_size, history=tuple(rows),
+               data_level=None if record.data is None else record.data.level)
 
 
 def find_runs(results_dir: Path) -> list[Run]:

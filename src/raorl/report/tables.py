@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -11,6 +11,7 @@ import numpy as np
 
 from raorl import stats
 from raorl.markdown import DASH, count, fmt, table
+from raorl.report.learned import DataLevel
 from raorl.report.paper import Cell, Table, paper_results
 from raorl.report.runs import Method, Run
 from raorl.report.scores import TABLE1_BASES, Score, dataset_order, method_order, suite_of, task_of
@@ -53,14 +54,17 @@ def _paper_column(method: Method) -> Table | None:
     return paper_results().iql_ablation if method.base_label == "IQL+RA" else None
 
 
-def table1(scores: dict[tuple[str, Method], Score]) -> list[str]:
-    """Table 1: datasets x methods, ours beside the paper's, with an average row."""
+def table1(scores: dict[tuple[str, Method], Score], levels: Mapping[str, DataLevel] | None = None) -> list[str]:
+    """Table 1: datasets x methods, ours beside the paper's, with an average row; with ``levels``
+    (raorl.report.learned.data_levels) a Data column, the data's own level, after the dataset."""
     methods = sorted({m for _, m in scores if m.base_label in TABLE1_BASES}, key=method_order)
     if not methods:
         return []
     datasets = sorted({d for d, m in scores if m in methods}, key=dataset_order)
     overrides = len({m.overrides for m in methods}) > 1
-    header = ["Dataset"]
+    levels = levels or {}
+    with_data = any(d in levels for d in datasets)
+    header = ["Dataset", *(["Data"] if with_data else [])]
     for m in methods:
         header += [m.label(overrides)] + ([f"{m.label(overrides)} (paper)"] if _paper_column(m) else [])
     # one average row per block of the paper's table (MuJoCo, Adroit, AntMaze) when the results span several
@@ -70,8 +74,12 @@ def table1(scores: dict[tuple[str, Method], Score]) -> list[str]:
     rows = []
     for suite, block in blocks.items():
         sums: dict[Method, tuple[list[float], list[float]]] = {m: ([], []) for m in methods}
+        data: list[float] = []
         for d in block:
             row = [d]
+            if with_data:
+                row.append(f"{levels[d].level:.1f}" if d in levels else DASH)
+                data += [levels[d].level] if d in levels else []
             for m in methods:
                 score = scores.get((d, m))
                 row.append(_cell(score))
@@ -85,6 +93,8 @@ def table1(scores: dict[tuple[str, Method], Score]) -> list[str]:
                     sums[m][0].append(score.mean)
             rows.append(row)
         avg = ["Average" if len(blocks) == 1 else f"{suite or 'Other'} average"]
+        if with_data:
+            avg.append(f"{np.mean(data):.1f} ({len(data)})" if data else DASH)
         for m in methods:
             ours, paper = sums[m]
             avg.append(f"{np.mean(ours):.1f} ({len(ours)})" if ours else DASH)
@@ -102,7 +112,8 @@ def table1(scores: dict[tuple[str, Method], Score]) -> list[str]:
         "",
         "Average: mean over the datasets with a result (their number in brackets); a paper column is averaged "
         "over the datasets where ours has a result. `*`: still training (last evaluation before the configured "
-        "updates).",
+        "updates)." + (" Data: the dataset's own level (normalised mean return of its episodes; AntMaze: success "
+                       "rate x 100), which a policy that has learned should reach." if with_data else ""),
         "",
     ]
 

@@ -1,0 +1,129 @@
+"""Did the base algorithms learn? Each base algorithm's final score set against its training data's own level.
+
+A comparison "with the adversary vs without" says something about the adversary only where the base
+algorithm has learned a policy at least as good as the data it was given (the behaviour level: the
+D4RL-normalised mean episode return, AntMaze's success rate x 100; raorl.data.TransitionDataset.data_level).
+Where the base ends below its data, both methods are policies that have not learned and their
+difference is not the paper's question. Judged like the claims (:mod:`raorl.report.claims`), on the
+95% stratified bootstrap interval of the mean final score over seeds (rliable's, :func:`raorl.stats.per_task`):
+
+* **above the data**: the whole interval is above the data's level;
+* **below the data**: the whole interval is below it;
+* **at the data's level**: the interval contains it;
+
+and no standing with fewer than :data:`MIN_SEEDS` seeds (a single seed has no interval).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from raorl import stats
+from raorl.markdown import DASH, count, table
+from raorl.report.runs import Method, Run
+from raorl.report.scores import Score, dataset_order, method_order
+
+Standing = Literal["above the data", "at the data's level", "below the data"]
+MIN_SEEDS = 2
+"""Fewest finished seeds that get a standing."""
+AGREE = 0.1
+"""Largest difference (normalised points) between runs' records of one dataset's level that counts as one level."""
+
+
+@dataclass(frozen=True)
+class DataLevel:
+    """One dataset's own level as its runs recorded it."""
+
+    level: float
+    """The highest recorded level (the stricter bar where runs disagree)."""
+    disagree: bool
+    """Runs of this dataset recorded levels more than :data:`AGREE` apart (a rebuilt dataset)."""
+
+
+def data_levels(runs: Iterable[Run]) -> dict[str, DataLevel]:
+    """dataset -> its level, from the runs that recorded one (config.json's data.level)."""
+    seen: dict[str, list[float]] = {}
+    for run in runs:
+        if run.data_level is not None:
+            seen.setdefault(run.dataset, []).append(run.data_level)
+    return {d: DataLevel(max(v), max(v) - min(v) > AGREE) for d, v in seen.items()}
+
+
+@dataclass(frozen=True)
+class Learned:
+    """A base algorithm's mean final score on one dataset, with its interval, against the data's level."""
+
+    dataset: str
+    method: Method
+    level: float
+    score: stats.Estimate
+    seeds: int
+
+    @property
+    def standing(self) -> Standing | None:
+        if self.seeds < MIN_SEEDS:
+            return None
+        if self.score.low > self.level:
+            return "above the data"
+        if self.score.high < self.level:
+            return "below the data"
+        return "at the data's level"
+
+
+def learned(scores: Mapping[tuple[str, Method], Score], levels: Mapping[str, DataLevel]) -> list[Learned]:
+    """Every base algorithm (no adversary) on every dataset with a recorded level; ``scores`` of finished seeds."""
+    out = []
+    for (dataset, method), score in scores.items():
+        if method.adversary or dataset not in levels:
+            continue
+        values = np.array([[score.per_seed[k] for k in sorted(score.per_seed)]], dtype=np.float64).T
+        (_, _, estimate), = stats.per_task(values)
+        out.append(Learned(dataset, method, levels[dataset].level, estimate, len(score.per_seed)))
+    return sorted(out, key=lambda x: (dataset_order(x.dataset), method_order(x.method)))
+
+
+def below_data(results: Iterable[Learned], method: Method) -> tuple[str, ...]:
+    """The datasets on which ``method`` ended below its data."""
+    return tuple(x.dataset for x in results if x.method == method and x.standing == "below the data")
+
+
+def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str]:
+    """Markdown: datasets x base algorithms, each cell the mean final score, its interval and its standing."""
+    if not results:
+        return []
+    methods = sorted({x.method for x in results}, key=method_order)
+    overrides = len({m.overrides for m in methods}) > 1
+    by_key = {(x.dataset, x.method): x for x in results}
+    rows = []
+    for d in sorted({x.dataset for x in results}, key=dataset_order):
+        level = levels[d]
+        row = [d, f"{level.level:.1f}" + (" (runs disagree)" if level.disagree else "")]
+        for m in methods:
+            x = by_key.get((d, m))
+            row.append(DASH if x is None else f"{x.score.value:.1f} ({count(x.seeds, 'seed')})" if x.standing is None
+                       else f"{x.score.text()} {x.standing}")
+        rows.append(row)
+    below = [x for x in results if x.standing == "below the data"]
+    at: dict[str, list[str]] = {}
+    for x in results:
+        if x.standing == "at the data's level":
+            at.setdefault(x.dataset, []).append(x.method.label(overrides))
+    verdict = ("Every base algorithm with enough seeds ended at or above its data's level." if not below else
+               "Below the data, so not learned at this budget: "
+               + "; ".join(f"{x.method.label(overrides)} on {x.dataset} ({x.score.text()} vs {x.level:.1f})"
+                           for x in below)
+               + ". The claims leave these datasets out of a second reading.")
+    if at:
+        verdict += (" Not shown to exceed the data (the interval contains its level): "
+                    + "; ".join(f"{', '.join(ms)} on {d}" for d, ms in at.items()) + ".")
+    return ["## Did the base algorithms learn?", "",
+            "Each base algorithm's mean final normalised score with its 95% stratified bootstrap interval over "
+            "seeds (rliable), against the data's own level (the normalised mean return of its episodes; AntMaze: "
+            "success rate x 100): above / at / below the data when the interval lies above / contains / lies "
+            f"below it (no standing under {MIN_SEEDS} seeds). A comparison with the adversary means something only "
+            "where the base has learned.", "",
+            *table(["Dataset", "Data", *(m.label(overrides) for m in methods)], rows), "", verdict, ""]

@@ -1,0 +1,61 @@
+"""raorl.report.learned: a base algorithm's final score against its data's level, on hand-made scores."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from raorl.report.learned import DataLevel, Learned, below_data, data_levels, learned, section
+from raorl.report.runs import Method, Run
+from raorl.report.scores import Score
+from raorl.stats import Estimate
+
+REBRAC, RAORL, IQL = Method("rebrac", False), Method("rebrac", True), Method("iql", False)
+D = "raorl/hopper/medium-v0"
+
+
+def score(*values: float) -> Score:
+    return Score(dict(enumerate(values)), True, frozenset({(100, 256)}))
+
+
+@pytest.mark.parametrize(("low", "high", "seeds", "expected"), [
+    (30.0, 40.0, 5, "above the data"),
+    (20.0, 27.0, 5, "below the data"),
+    (20.0, 30.0, 5, "at the data's level"),
+    (28.4, 30.0, 5, "at the data's level"),  # an interval that touches the level contains it
+    (30.0, 40.0, 1, None),  # one seed: no interval, no standing
+])
+def test_standing_follows_the_interval(low: float, high: float, seeds: int, expected: str | None) -> None:
+    x = Learned(D, REBRAC, 28.4, Estimate((low + high) / 2, low, high), seeds)
+    assert x.standing == expected
+
+
+def test_learned_bootstraps_the_mean_over_seeds_and_skips_the_adversary() -> None:
+    scores = {(D, REBRAC): score(20.0, 21.0, 22.0), (D, RAORL): score(90.0, 90.0, 90.0),
+              ("raorl/hopper/medium-expert-v0", REBRAC): score(50.0, 50.0, 50.0)}
+    results = learned(scores, {D: DataLevel(28.4, False)})  # medium-expert has no recorded level
+    assert [(x.dataset, x.method) for x in results] == [(D, REBRAC)]
+    (x,) = results
+    # a mean of three resampled seeds lies within [20, 22]; the point is the seeds' mean
+    assert x.score.value == pytest.approx(21.0) and 20.0 <= x.score.low < 21.0 < x.score.high <= 22.0
+    assert x.standing == "below the data" and below_data(results, REBRAC) == (D,) and below_data(results, IQL) == ()
+
+
+def run(dataset: str, level: float | None) -> Run:
+    return Run(Path("r"), dataset, REBRAC, 100, 256, (), data_level=level)
+
+
+def test_data_levels_take_the_stricter_of_disagreeing_records() -> None:
+    levels = data_levels([run(D, 28.4), run(D, 28.45), run("a", None), run("b", 10.0), run("b", 12.0)])
+    assert levels == {D: DataLevel(28.45, False), "b": DataLevel(12.0, True)}
+
+
+def test_section_lists_what_did_not_learn_and_what_was_not_shown_above_the_data() -> None:
+    results = [Learned(D, REBRAC, 28.4, Estimate(21.0, 20.0, 22.0), 5),
+               Learned(D, IQL, 28.4, Estimate(29.0, 25.0, 33.0), 5)]
+    text = "\n".join(section(results, {D: DataLevel(28.4, True)}))
+    assert f"| {D} | 28.4 (runs disagree) | 21.0 [20.0, 22.0] below the data | 29.0 [25.0, 33.0] at the data's level |" in text
+    assert f"Below the data, so not learned at this budget: ReBRAC on {D} (21.0 [20.0, 22.0] vs 28.4)." in text
+    assert f"Not shown to exceed the data (the interval contains its level): IQL on {D}." in text
+    assert section([], {}) == []
