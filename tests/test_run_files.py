@@ -178,8 +178,8 @@ def test_upgrade_adds_the_data_record_and_leaves_the_rest_alone(trained: Path, t
     agents = {p.name: p.read_bytes() for p in run.glob("agent_seed*.safetensors")}
     assert main(["upgrade", str(tmp_path / "folder")]) == 0
     upgraded = json.loads((run / "config.json").read_text())
-    assert upgraded["data"] == data and upgraded["upgraded"] == {"data": "computed from the dataset as rebuilt at "
-                                                                          "upgrade time"}
+    assert upgraded["data"] == data and upgraded["upgraded"] == {
+        "data": "computed from the dataset at upgrade time, whose state std equals the run's obs_std (the training data)"}
     assert {k: v for k, v in upgraded.items() if k not in ("data", "upgraded")} == cfg
     assert {p.name: p.read_bytes() for p in run.glob("agent_seed*.safetensors")} == agents
     before = (run / "config.json").read_bytes()

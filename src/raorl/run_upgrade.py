@@ -67,8 +67,10 @@ def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = T
                      "may differ slightly from the training data"}
         done.append(weights)
     if "data" not in config:
-        config["data"] = _dataset_facts(config, run_dir)[1]
-        upgraded["data"] = "computed from the dataset as rebuilt at upgrade time"
+        _, config["data"], rel = _dataset_facts(config, run_dir)
+        upgraded["data"] = ("computed from the dataset at upgrade time, " + (
+            "whose state std equals the run's obs_std (the training data)" if rel == 0.0 else
+            f"a rebuild whose state std differs from the run's obs_std by up to {rel:.1%}"))
         done.append(f"data level {config['data']['level']} from the dataset")
     config["train"] = {k: v for k, v in config["train"].items() if k not in ("out", "resume")}
     config["upgraded"] = upgraded
@@ -96,8 +98,9 @@ def _agent_files(run_dir: Path, config: dict, dtype: WeightsDtype, critic: bool)
     return "actor_seed*.safetensors kept (float32 actor only)", False
 
 
-def _dataset_facts(config: dict, run_dir: Path) -> tuple[np.ndarray, dict]:
-    """(observation mean, data record) of the dataset a run names, checked to be the one it was trained on."""
+def _dataset_facts(config: dict, run_dir: Path) -> tuple[np.ndarray, dict, float]:
+    """(observation mean, data record, largest relative difference of its state std from the run's) of the
+    dataset a run names, checked to be the one it was trained on."""
     try:
         mean, std, data = _dataset_summary(config["dataset"])
     except Exception as err:  # noqa: BLE001 - the reason is passed on with the run it concerns
@@ -107,7 +110,7 @@ def _dataset_facts(config: dict, run_dir: Path) -> tuple[np.ndarray, dict]:
     if rel > MAX_STD_MISMATCH:
         raise ValueError(f"{run_dir}: dataset {config['dataset']!r} on disk is not the one the run was trained on "
                          f"(its state std differs from config.json's obs_std by up to {rel:.1%})")
-    return mean, data
+    return mean, data, rel
 
 
 @functools.cache
