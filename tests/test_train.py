@@ -31,6 +31,7 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     assert rc == 0
     printed = capsys.readouterr().out
     assert "final normalised score" in printed and str(out) in printed
+    assert f"the data's own level: {load(hopper_hdf5).data_level:.1f}" in printed
     rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
     assert [(r["step"], r["seed"]) for r in rows] == [(20, 0), (20, 1), (40, 0), (40, 1)]
     assert all(np.isfinite(r["score_mean"]) for r in rows)

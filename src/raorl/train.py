@@ -52,6 +52,8 @@ class TrainResult:
     scores: np.ndarray
     """Last normalised score of each seed (mean over episodes)."""
     history: list[dict[str, Any]] = field(default_factory=list)
+    data_level: float | None = None
+    """The training data's own level in the same units (TransitionDataset.data_level)."""
 
 
 class TrainingDiverged(RuntimeError):
@@ -338,7 +340,8 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     save_agents(run_dir, states, cfg.seed, cfg.weights_dtype, cfg.save_critic)
     label = f"{cfg.algo}{' + RAORL' if cfg.adversary else ''}"
     plot_score_curves({label: history}, run_dir / "learning_curve.png", title=f"{label} on {ds.name}")
-    return TrainResult(run_dir=run_dir, step=step, scores=np.asarray(scores), history=history)
+    return TrainResult(run_dir=run_dir, step=step, scores=np.asarray(scores), history=history,
+                       data_level=ds.data_level)
 
 
 def _append_jsonl(path: Path, rows: list[dict[str, Any]]) -> None:
