@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 from pathlib import Path
 
@@ -185,3 +186,24 @@ def test_upgrade_adds_the_data_record_and_leaves_the_rest_alone(trained: Path, t
     before = (run / "config.json").read_bytes()
     assert main(["upgrade", str(tmp_path / "folder")]) == 0  # nothing left to do
     assert (run / "config.json").read_bytes() == before
+
+
+@pytest.mark.parametrize(("scale", "expected"), [
+    (1 / 1.02, "a rebuild whose state std differs from the run's obs_std by up to 2%"),
+    (1 / 1.5, "is not the one the run was trained on (its state std differs from config.json's obs_std by up to 50%)"),
+])
+def test_upgrade_says_when_the_dataset_on_disk_is_a_rebuild(trained: Path, tmp_path: Path, scale: float,
+                                                              expected: str) -> None:
+    from raorl.run_upgrade import upgrade_run
+
+    run = committed_copy(trained, tmp_path / "run")
+    cfg = json.loads((run / "config.json").read_text())
+    del cfg["data"]
+    cfg["obs_std"] = [s * scale for s in cfg["obs_std"]]  # as if the data on disk had been rebuilt since
+    (run / "config.json").write_text(json.dumps(cfg))
+    if scale < 1 / 1.1:
+        with pytest.raises(ValueError, match=re.escape(expected)):
+            upgrade_run(run)
+    else:
+        upgrade_run(run)
+        assert json.loads((run / "config.json").read_text())["upgraded"]["data"].endswith(expected)

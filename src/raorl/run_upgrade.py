@@ -70,7 +70,7 @@ def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = T
         _, config["data"], rel = _dataset_facts(config, run_dir)
         upgraded["data"] = ("computed from the dataset at upgrade time, " + (
             "whose state std equals the run's obs_std (the training data)" if rel == 0.0 else
-            f"a rebuild whose state std differs from the run's obs_std by up to {rel:.1%}"))
+            f"a rebuild whose state std differs from the run's obs_std by up to {100 * rel:.2g}%"))
         done.append(f"data level {config['data']['level']} from the dataset")
     config["train"] = {k: v for k, v in config["train"].items() if k not in ("out", "resume")}
     config["upgraded"] = upgraded
@@ -109,7 +109,7 @@ def _dataset_facts(config: dict, run_dir: Path) -> tuple[np.ndarray, dict, float
     rel = float(np.max(np.abs(std - np.asarray(config["obs_std"])) / np.asarray(config["obs_std"])))
     if rel > MAX_STD_MISMATCH:
         raise ValueError(f"{run_dir}: dataset {config['dataset']!r} on disk is not the one the run was trained on "
-                         f"(its state std differs from config.json's obs_std by up to {rel:.1%})")
+                         f"(its state std differs from config.json's obs_std by up to {100 * rel:.2g}%)")
     return mean, data, rel
 
 
