@@ -417,3 +417,27 @@ def test_a_dataset_still_coming_in_does_not_cut_the_others_down(tmp_path: Path) 
     # earlier rule (every dataset cut to its smallest seed count) would have read 2 datasets x 1 seed
     assert ("- RAORL >= ReBRAC (final score): **held**: P(RAORL > ReBRAC) = 1.00 [1.00, 1.00]; mean 61.0 [") in text
     assert "(1 dataset x 3 vs 3 seeds; left out with fewer seeds so far: raorl/hopper/medium-v0 (1 seed))." in text
+
+
+def test_statistics_read_again_on_the_mean_of_the_last_three_evaluations(results: Path) -> None:
+    make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    section = text[text.index("## Statistics: IQL+RA vs IQL"):]
+    second = section[section.index("The same on each seed's mean of its last 3 evaluations"):]
+    assert second.startswith("The same on each seed's mean of its last 3 evaluations, over 1 dataset x 3 vs 3 seeds")
+    # write_run's two evaluations per seed are f - 30 and f: their mean is f - 15 (IQL+RA: 95 -> 80)
+    assert row_of(second, ME, "The same")[1] == "80.0 ± 0.0 [80.0, 80.0]"
+    assert row_of(second, ME, "The same")[2].startswith("77.0 ± 1.6 [")
+    claims = text[text.index("## Claims"):text.index("## Table 1")]
+    assert "mean 95.0 [95.0, 95.0]" in claims  # the claims keep the final score
+
+
+def test_recent_averages_each_seeds_last_evaluations() -> None:
+    from raorl.report.runs import Method, Run
+
+    rows = tuple({"step": step, "seed": seed, "score_mean": float(step * (seed + 1))}
+                 for step in (30, 10, 20, 40) for seed in (0, 1))  # out of order on purpose
+    run = Run(Path("r"), ME, Method("rebrac", False), 40, 256, rows)
+    assert run.recent(3) == {0: (40, 30.0), 1: (40, 60.0)}
+    assert run.recent(1) == run.final == {0: (40, 40.0), 1: (40, 80.0)}
+    assert run.recent(10) == {0: (40, 25.0), 1: (40, 50.0)}

@@ -15,7 +15,7 @@ written by ``raorl train`` and by each trial of ``raorl sweep``) and every robus
   read again without the datasets where the base algorithm ended below its data;
 * whether each base algorithm learned: its final score against the data's own level (:mod:`raorl.report.learned`);
 * statistics: per comparison, aggregate mean and IQM with 95% stratified bootstrap intervals, and
-  each dataset's mean, std and interval;
+  each dataset's mean, std and interval; again on each seed's mean of its last three evaluations;
 * adversary strength: how far the adversary moves the Bellman target (:mod:`raorl.report.strength`);
 * progress, for a sweep's output directory: how many of its grid's trials have finished, and which not;
 * compute: the runs' training, evaluation and robustness time per method, from their own records
@@ -33,7 +33,7 @@ from pathlib import Path
 
 from raorl.commands.report import ReportArgs
 from raorl.markdown import count, demote, splice_block
-from raorl.report.claims import claims, score_comparisons, statistics
+from raorl.report.claims import RECENT, claims, score_comparisons, statistics
 from raorl.report.compute import compute, run_times
 from raorl.report.figures import learning_curves, robustness_figures
 from raorl.report.learned import data_levels, learned
@@ -83,7 +83,8 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     standings = learned(finished, levels)
     summary = [*progress(results_dir, timed), *claims(comparisons, pairs, standings),
                *learned_section(standings, levels), *table1(scores, levels), *ablation(scores), *compute(timed)]
-    details = [*statistics(comparisons), *adversary_strength(runs)]
+    recent = score_comparisons(final_scores(runs, finished_only=True, last=RECENT))
+    details = [*statistics(comparisons, recent), *adversary_strength(runs)]
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),
              "## Figures", "", *(f"- [{p.relative_to(out)}]({p.relative_to(out)})" for p in figures), ""]

@@ -182,21 +182,37 @@ def _attack_claims(pairs: Sequence[tuple[Run, Any]]) -> list[str]:
     return lines
 
 
-def statistics(comparisons: Sequence[Comparison]) -> list[str]:
-    """Per comparison: aggregate mean and IQM with intervals, P(improvement), and each dataset's mean, std and interval."""
+RECENT = 3
+"""Evaluations averaged in the statistics' second reading (the tuning's selection rule, docs/tuning.md)."""
+
+
+def _statistics_rows(c: Comparison) -> list[list[str]]:
+    agg, p = c.aggregates, c.improvement
+    rows = [["aggregate mean", agg["a"]["mean"].text(), agg["b"]["mean"].text()],
+            ["aggregate IQM", agg["a"]["iqm"].text(), agg["b"]["iqm"].text()],
+            [f"P({c.a.label()} > {c.b.label()})", p.text(2), ""]]
+    per_a, per_b = stats.per_task(c.x), stats.per_task(c.y)
+    for d, (ma, sa, ea), (mb, sb, eb) in zip(c.datasets, per_a, per_b):
+        rows.append([d, f"{ma:.1f} ± {sa:.1f} [{ea.low:.1f}, {ea.high:.1f}]",
+                     f"{mb:.1f} ± {sb:.1f} [{eb.low:.1f}, {eb.high:.1f}]"])
+    return rows
+
+
+def statistics(comparisons: Sequence[Comparison], recent: Sequence[Comparison] = ()) -> list[str]:
+    """Per comparison: aggregate mean and IQM with intervals, P(improvement), and each dataset's mean, std and
+    interval; then the same on ``recent`` (the comparisons on each seed's mean of its last :data:`RECENT`
+    evaluations), where one matches."""
+    by_pair = {(c.a, c.b): c for c in recent}
     out = []
     for c in comparisons:
-        agg, p = c.aggregates, c.improvement
         la, lb = c.a.label(), c.b.label()
-        rows = [["aggregate mean", agg["a"]["mean"].text(), agg["b"]["mean"].text()],
-                ["aggregate IQM", agg["a"]["iqm"].text(), agg["b"]["iqm"].text()],
-                [f"P({la} > {lb})", p.text(2), ""]]
-        per_a, per_b = stats.per_task(c.x), stats.per_task(c.y)
-        for d, (ma, sa, ea), (mb, sb, eb) in zip(c.datasets, per_a, per_b):
-            rows.append([d, f"{ma:.1f} ± {sa:.1f} [{ea.low:.1f}, {ea.high:.1f}]",
-                         f"{mb:.1f} ± {sb:.1f} [{eb.low:.1f}, {eb.high:.1f}]"])
         out += [f"## Statistics: {la} vs {lb}", "",
                 f"Final normalised score over {_size(c)}. Aggregates over datasets x seeds and per-dataset means with "
                 "95% stratified bootstrap intervals [low, high] (rliable); per dataset mean ± std over seeds.", "",
-                *table(["", la, lb], rows), ""]
+                *table(["", la, lb], _statistics_rows(c)), ""]
+        if (r := by_pair.get((c.a, c.b))) is not None:
+            out += [f"The same on each seed's mean of its last {RECENT} evaluations, over {_size(r)}: a less noisy "
+                    "reading of where a seed ended, shown to judge the final score's evaluation noise; the claims "
+                    "keep the final score, the rule fixed before the runs.", "",
+                    *table(["", la, lb], _statistics_rows(r)), ""]
     return out

@@ -82,6 +82,17 @@ class Run:
         """seed -> (step, normalised score) of its last evaluation."""
         return {seed: (int(row["step"]), float(row["score_mean"])) for seed, row in self.last_rows.items()}
 
+    def recent(self, k: int) -> dict[int, tuple[int, float]]:
+        """seed -> (step of its last evaluation, mean normalised score of its last ``k`` evaluations)."""
+        rows: dict[int, list[dict[str, Any]]] = {}
+        for row in self.history:
+            rows.setdefault(int(row["seed"]), []).append(row)
+        out = {}
+        for seed, seen in rows.items():
+            last = sorted(seen, key=lambda r: int(r["step"]))[-k:]
+            out[seed] = (int(last[-1]["step"]), sum(float(r["score_mean"]) for r in last) / len(last))
+        return out
+
 
 def _read_json(path: Path) -> Any:
     try:

@@ -78,8 +78,9 @@ class Score:
         return float(np.std(list(self.per_seed.values())))
 
 
-def final_scores(runs: Iterable[Run], finished_only: bool = False) -> dict[tuple[str, Method], Score]:
-    """(dataset, method) -> final normalised score of each seed (the last evaluation of the seed).
+def final_scores(runs: Iterable[Run], finished_only: bool = False, last: int = 1) -> dict[tuple[str, Method], Score]:
+    """(dataset, method) -> final normalised score of each seed (the last evaluation of the seed; with ``last``
+    > 1 the mean of its last ``last`` evaluations).
 
     ``finished_only`` leaves out seeds that have not reached their run's configured updates (a trial
     still training): the claims and statistics compare final scores only."""
@@ -91,7 +92,7 @@ def final_scores(runs: Iterable[Run], finished_only: bool = False) -> dict[tuple
         per_seed: dict[int, float] = {}
         complete = True
         for run in group:
-            for seed, (step, score) in run.final.items():
+            for seed, (step, score) in (run.final if last == 1 else run.recent(last)).items():
                 if finished_only and step < run.steps:
                     continue
                 per_seed[seed] = score
