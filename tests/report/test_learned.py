@@ -25,6 +25,8 @@ def score(*values: float) -> Score:
     (20.0, 30.0, 5, "at the data's level"),
     (28.4, 30.0, 5, "at the data's level"),  # an interval that touches the level contains it
     (30.0, 40.0, 1, None),  # one seed: no interval, no standing
+    (30.0, 40.0, 2, None),  # two: the interval is their range
+    (30.0, 40.0, 3, "above the data"),
 ])
 def test_standing_follows_the_interval(low: float, high: float, seeds: int, expected: str | None) -> None:
     x = Learned(D, REBRAC, 28.4, Estimate((low + high) / 2, low, high), seeds)

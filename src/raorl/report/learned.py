@@ -11,7 +11,7 @@ difference is not the paper's question. Judged like the claims (:mod:`raorl.repo
 * **below the data**: the whole interval is below it;
 * **at the data's level**: the interval contains it;
 
-and no standing with fewer than :data:`MIN_SEEDS` seeds (a single seed has no interval).
+and no standing with fewer than :data:`MIN_SEEDS` seeds.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ from raorl.report.runs import Method, Run
 from raorl.report.scores import Score, dataset_order, method_order
 
 Standing = Literal["above the data", "at the data's level", "below the data"]
-MIN_SEEDS = 2
-"""Fewest finished seeds that get a standing."""
+MIN_SEEDS = 3
+"""Fewest finished seeds that get a standing (the bootstrap interval of two seeds is just their range)."""
 AGREE = 0.1
 """Largest difference (normalised points) between runs' records of one dataset's level that counts as one level."""
 
