@@ -51,7 +51,8 @@ class Comparison:
 
     def without(self, datasets: Iterable[str]) -> Comparison | None:
         """The same comparison over the other datasets; None if none is left."""
-        keep = [i for i, d in enumerate(self.datasets) if d not in set(datasets)]
+        drop = set(datasets)
+        keep = [i for i, d in enumerate(self.datasets) if d not in drop]
         if not keep:
             return None
         return Comparison(self.a, self.b, tuple(self.datasets[i] for i in keep), self.x[:, keep], self.y[:, keep],
