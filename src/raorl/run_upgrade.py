@@ -60,14 +60,15 @@ def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = T
     upgraded = dict(config.get("upgraded", {}))
     done = []
     from_state = False
+    mean, data, rel = _dataset_facts(config, run_dir)  # find_old_runs finds only runs that lack one of them
     if "obs_mean" not in config:
         weights, from_state = _agent_files(run_dir, config, dtype, critic)
-        config["obs_mean"] = _dataset_facts(config, run_dir)[0].tolist()
+        config["obs_mean"] = mean.tolist()
         upgraded |= {"weights": weights, "obs_mean": "computed from the dataset as rebuilt at upgrade time, which "
                      "may differ slightly from the training data"}
         done.append(weights)
     if "data" not in config:
-        _, config["data"], rel = _dataset_facts(config, run_dir)
+        config["data"] = data
         upgraded["data"] = ("computed from the dataset at upgrade time, " + (
             "whose state std equals the run's obs_std (the training data)" if rel == 0.0 else
             f"a rebuild whose state std differs from the run's obs_std by up to {100 * rel:.2g}%"))

@@ -68,30 +68,27 @@ class Run:
     predates that record (``raorl upgrade`` adds it) or the data have no reference scores."""
 
     @property
+    def by_seed(self) -> dict[int, list[dict[str, Any]]]:
+        """seed -> its metrics rows in step order (rows of one step in the file's order)."""
+        rows: dict[int, list[dict[str, Any]]] = {}
+        for row in sorted(self.history, key=lambda r: int(r["step"])):
+            rows.setdefault(int(row["seed"]), []).append(row)
+        return rows
+
+    @property
     def last_rows(self) -> dict[int, dict[str, Any]]:
         """seed -> the metrics row of its last evaluation."""
-        out: dict[int, dict[str, Any]] = {}
-        for row in self.history:
-            seed = int(row["seed"])
-            if seed not in out or int(row["step"]) >= int(out[seed]["step"]):
-                out[seed] = row
-        return out
+        return {seed: rows[-1] for seed, rows in self.by_seed.items()}
 
     @property
     def final(self) -> dict[int, tuple[int, float]]:
         """seed -> (step, normalised score) of its last evaluation."""
-        return {seed: (int(row["step"]), float(row["score_mean"])) for seed, row in self.last_rows.items()}
+        return self.recent(1)
 
     def recent(self, k: int) -> dict[int, tuple[int, float]]:
         """seed -> (step of its last evaluation, mean normalised score of its last ``k`` evaluations)."""
-        rows: dict[int, list[dict[str, Any]]] = {}
-        for row in self.history:
-            rows.setdefault(int(row["seed"]), []).append(row)
-        out = {}
-        for seed, seen in rows.items():
-            last = sorted(seen, key=lambda r: int(r["step"]))[-k:]
-            out[seed] = (int(last[-1]["step"]), sum(float(r["score_mean"]) for r in last) / len(last))
-        return out
+        return {seed: (int(rows[-1]["step"]), sum(float(r["score_mean"]) for r in rows[-k:]) / len(rows[-k:]))
+                for seed, rows in self.by_seed.items()}
 
 
 def _read_json(path: Path) -> Any:

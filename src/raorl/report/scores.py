@@ -92,7 +92,7 @@ def final_scores(runs: Iterable[Run], finished_only: bool = False, last: int = 1
         per_seed: dict[int, float] = {}
         complete = True
         for run in group:
-            for seed, (step, score) in (run.final if last == 1 else run.recent(last)).items():
+            for seed, (step, score) in run.recent(last).items():
                 if finished_only and step < run.steps:
                     continue
                 per_seed[seed] = score
