@@ -1,7 +1,8 @@
 """Training throughput of raorl against d3rlpy 2.8.1, measured as shared/design/benchmarking.md asks.
 
 What is timed is the real hot path, :func:`raorl.train.train_chunk` (jit of a ``lax.scan`` of
-``algo.update`` with on-device ``sample_batch``; one seed, so no seed vmap), called with the unroll
+``algo.update`` with on-device ``sample_batch``; one seed by default, so no seed vmap, or
+``--seeds`` seeds vmapped in one call, counted as seed-updates per second), called with the unroll
 period ``raorl train`` passes (:func:`raorl.train.update_period`: the TD3 family's actor step is
 skipped statically on its critic-only steps), for every algorithm with the relaxed state adversary
 on and off, at each batch size, on a synthetic Hopper-shaped dataset (obs 11, act 3, random
@@ -71,6 +72,8 @@ class BenchConfig:
     """Algorithms to measure (each with the adversary on and off)."""
     batch_sizes: Annotated[tuple[AtLeastOne, ...], NonEmpty] = (256, 1024)
     """Minibatch sizes to measure."""
+    seeds: Annotated[tuple[AtLeastOne, ...], NonEmpty] = (1,)
+    """Seeds trained together in one train_chunk call (vmapped), one raorl contender per count; its rate is seed-updates per second."""
     repeats: AtLeastOne = 5
     """Timed rounds; each runs every contender once, in an order rotated per round. Figures are medians."""
     updates: AtLeastOne = 50
@@ -108,6 +111,8 @@ class Contender:
     algo: str
     batch_size: int
     adversary: bool
+    seeds: int
+    """Seeds vmapped in one call (raorl); 1 for everything else."""
     network: str
     """Network shape in words, e.g. 'actor 3x256, critic 3x256+LN'."""
     run: Callable[[], float | None]
@@ -141,8 +146,8 @@ class Measurement:
 
     def summary(self) -> dict[str, Any]:
         c = self.contender
-        out = {k: getattr(c, k) for k in ("label", "library", "algo", "batch_size", "adversary", "network", "work", "flops",
-                                               "period")}
+        out = {k: getattr(c, k) for k in ("label", "library", "algo", "batch_size", "adversary", "seeds", "network", "work",
+                                               "flops", "period")}
         out.update(first_s=self.first_s, wall_s=self.wall_s, cpu_s=self.cpu_s, batch_s=self.batch_s,
                    rate=self.rate, compile_s=self.compile_s,
                    cores_busy=statistics.median(cpu / wall for cpu, wall in zip(self.cpu_s, self.wall_s)))
@@ -226,14 +231,17 @@ def _network(hidden: Sequence[int], critic_ln: bool, value: bool = False) -> str
 
 
 def raorl_contender(ds: TransitionDataset, algo_name: str, batch_size: int, adversary: bool, updates: int,
-                    count_flops: bool = True) -> Contender:
-    """``train_chunk`` of one seed, configured and called exactly as ``raorl train`` would for DATASET_ID."""
+                    count_flops: bool = True, seeds: int = 1) -> Contender:
+    """``train_chunk`` of ``seeds`` seeds, configured and called exactly as ``raorl train --seeds`` would for DATASET_ID.
+
+    Its work is ``updates * seeds`` seed-updates, so rates compare per seed across seed counts.
+    """
     tcfg = train.TrainConfig(algo=algo_name, adversary=adversary, batch_size=batch_size)
     acfg = train.algo_config(tcfg, DATASET_ID)
     algo = algos.ALGOS[algo_name]
     arrays, mean, std = train.prepare_arrays(ds, acfg)
     data = {k: jnp.asarray(v) for k, v in arrays.items()}
-    carry = list(train.init_states(algo, acfg, 0, 1, ds, mean, std))
+    carry = list(train.init_states(algo, acfg, 0, seeds, ds, mean, std))
     # the chunk starts at step 0 of a chunk of `updates`, as raorl train's first one does
     period = train.update_period(acfg, 0, updates)
     flops = update_flops(algo_name, acfg, carry[0], data, period) if count_flops else None
@@ -245,8 +253,8 @@ def raorl_contender(ds: TransitionDataset, algo_name: str, batch_size: int, adve
         carry[:] = [states, keys]
 
     network = _network(acfg.hidden_dims, getattr(acfg, "critic_layer_norm", False), value=algo_name == "iql")
-    label = f"raorl {algo_name}{' +adv' if adversary else ''} b{batch_size}"
-    return Contender(label, "raorl", algo_name, batch_size, adversary, network, run, updates, flops, period)
+    label = f"raorl {algo_name}{' +adv' if adversary else ''} b{batch_size}{f' x{seeds} seeds' if seeds > 1 else ''}"
+    return Contender(label, "raorl", algo_name, batch_size, adversary, seeds, network, run, updates * seeds, flops, period)
 
 
 def d3rlpy_contender(buffer: Any, algo_name: str, batch_size: int, hidden: Sequence[int] | None, critic_ln: bool,
@@ -278,7 +286,7 @@ def d3rlpy_contender(buffer: Any, algo_name: str, batch_size: int, hidden: Seque
 
     network = _torch_network(algo.impl.modules) + ("" if hidden is not None else " (d3rlpy defaults)")
     label = f"d3rlpy {algo_name}{'' if hidden is not None else ' defaults'} b{batch_size}"
-    return Contender(label, "d3rlpy", algo_name, batch_size, False, network, run, updates)
+    return Contender(label, "d3rlpy", algo_name, batch_size, False, 1, network, run, updates)
 
 
 def _torch_network(modules: Any) -> str:
@@ -309,7 +317,7 @@ def xla_matmul_contender() -> Contender:
     def run() -> None:
         chain(x, w).block_until_ready()
 
-    return Contender("xla matmul 1024x256x256", "xla", "matmul", m, False, "-", run, ROOFLINE_MATMULS, 2.0 * m * k * n)
+    return Contender("xla matmul 1024x256x256", "xla", "matmul", m, False, 1, "-", run, ROOFLINE_MATMULS, 2.0 * m * k * n)
 
 
 def torch_matmul_contender() -> Contender:
@@ -327,7 +335,7 @@ def torch_matmul_contender() -> Contender:
             for _ in range(ROOFLINE_MATMULS):
                 y = y @ w
 
-    return Contender("torch matmul 1024x256x256", "torch", "matmul", m, False, "-", run, ROOFLINE_MATMULS, 2.0 * m * k * n)
+    return Contender("torch matmul 1024x256x256", "torch", "matmul", m, False, 1, "-", run, ROOFLINE_MATMULS, 2.0 * m * k * n)
 
 
 def machine_info() -> dict[str, Any]:
@@ -366,8 +374,9 @@ def worker(cfg: BenchConfig, threads: Threads, log: Callable[[str], None]) -> di
     for batch_size in cfg.batch_sizes:
         for algo_name in cfg.algos:
             for adversary in (False, True):
-                log(f"[threads={threads}] building raorl {algo_name} adversary={adversary} b{batch_size}")
-                contenders.append(raorl_contender(ds, algo_name, batch_size, adversary, cfg.updates))
+                for seeds in cfg.seeds:
+                    log(f"[threads={threads}] building raorl {algo_name} adversary={adversary} b{batch_size} seeds={seeds}")
+                    contenders.append(raorl_contender(ds, algo_name, batch_size, adversary, cfg.updates, seeds=seeds))
             if buffer is not None:
                 acfg = train.algo_config(train.TrainConfig(algo=algo_name, batch_size=batch_size), DATASET_ID)
                 ln = getattr(acfg, "critic_layer_norm", False)
@@ -399,7 +408,7 @@ def run_setting(cfg: BenchConfig, threads: Threads) -> dict[str, Any]:
 def _worker_main(spec_path: str) -> None:
     spec = json.loads(Path(spec_path).read_text())
     raw = spec["cfg"]
-    cfg = BenchConfig(**{**raw, "json": None, **{k: tuple(raw[k]) for k in ("algos", "batch_sizes", "threads")}})
+    cfg = BenchConfig(**{**raw, "json": None, **{k: tuple(raw[k]) for k in ("algos", "batch_sizes", "seeds", "threads")}})
     result = worker(cfg, spec["threads"], log=lambda s: print(s, file=sys.stderr, flush=True))
     Path(spec["out"]).write_text(json.dumps(result))
 
@@ -453,6 +462,12 @@ def report(setting: dict[str, Any], threads: Threads) -> tuple[str, list[dict[st
         if r["library"] != "raorl":
             continue
         b, algo = r["batch_size"], r["algo"]
+        if r["seeds"] > 1:
+            single = by_label.get(r["label"].removesuffix(f" x{r['seeds']} seeds"))
+            if single is not None:
+                med, lo, hi = paired_ratio(r, single)
+                lines.append(f"| {r['label'].removeprefix('raorl ')}: seed-updates/s against 1 seed | {med:.2f} | {lo:.2f}-{hi:.2f} |")
+            continue
         if r["adversary"]:
             med, lo, hi = paired_ratio(by_label[f"raorl {algo} b{b}"], r)
             lines.append(f"| {algo} b{b}: time with adversary / without | {med:.2f} | {lo:.2f}-{hi:.2f} |")
@@ -487,7 +502,8 @@ def main(cfg: BenchConfig) -> dict[str, Any]:
            f"jax {first['jax']}, jaxlib {first['jaxlib']}, flax {first['flax']}, optax {first['optax']}, numpy {first['numpy']}"
            + (f", torch {first['torch']}, d3rlpy {first['d3rlpy']}" if "torch" in first else "") + ".", "",
            f"Data: synthetic Hopper-shaped ({OBS_DIM} obs, {ACT_DIM} act), {cfg.transitions:,} transitions. "
-           f"{cfg.repeats} interleaved rounds; per round and contender one train_chunk of {cfg.updates} updates (raorl, 1 seed), "
+           f"{cfg.repeats} interleaved rounds; per round and contender one train_chunk of {cfg.updates} updates "
+           f"(raorl, {' / '.join(map(str, cfg.seeds))} seed{'s' if cfg.seeds != (1,) else ''} vmapped), "
            f"{cfg.d3rlpy_updates} d3rlpy steps, {ROOFLINE_MATMULS} chained matmuls.", ""]
     targets = []
     for threads, setting in settings.items():

@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -48,6 +49,26 @@ def test_measure_runs_train_chunk_and_returns_a_positive_rate(throughput: Module
     assert summary["library"] == "raorl" and summary["network"] == "actor 2x256, critic 2x256"
     # timed as raorl train calls it: TD3+BC's delayed actor unrolled with period policy_freq = 2
     assert summary["period"] == 2
+
+
+def test_vmapped_seeds_count_as_seed_updates_and_get_a_ratio_row(throughput: ModuleType) -> None:
+    ds = throughput.synthetic_dataset(throughput.synthetic_arrays(500))
+    one = throughput.raorl_contender(ds, "iql", batch_size=8, adversary=False, updates=2, count_flops=False)
+    three = throughput.raorl_contender(ds, "iql", batch_size=8, adversary=False, updates=2, count_flops=False, seeds=3)
+    assert (one.work, three.work, three.seeds) == (2, 6, 3)
+    assert three.label == one.label + " x3 seeds"
+    results = [m.summary() for m in throughput.measure([one, three], repeats=2)]
+    setting = {"info": {"xla_flags": "", "loadavg_start": (0.0,), "loadavg_end": (0.0,)},
+               "results": [{"label": "xla matmul 1024x256x256", "library": "xla", "gflops": 1.0, "flops": 1.0, "work": 1,
+                            "wall_s": [1.0], "rate": 1.0, "compile_s": 0.0, "cores_busy": 1.0, "network": "-",
+                            "period": 1, "seeds": 1, "batch_size": 1024, "algo": "matmul", "adversary": False},
+                           *results]}
+    text, targets = throughput.report(setting, "1")
+    (row,) = [line for line in text.splitlines() if "against 1 seed" in line]
+    ratios = [(6 / b) / (2 / a) for a, b in zip(results[0]["wall_s"], results[1]["wall_s"])]
+    assert row == (f"| iql b8 x3 seeds: seed-updates/s against 1 seed | {statistics.median(ratios):.2f} | "
+                   f"{min(ratios):.2f}-{max(ratios):.2f} |")
+    assert targets == []
 
 
 def test_quick_config_shrinks_the_run_and_bad_sizes_are_rejected(throughput: ModuleType) -> None:
