@@ -8,7 +8,9 @@ quantity the critic estimates and the min-Q attack tries to lower. Usage, from t
 
     python scripts/attack_episodes.py RUN_DIR [--seed 0] [--eps 0.05 0.1] [--episodes 5]
 
-Output for the committed runs: results/cpu_protocol*/diagnostics/attack_episodes.txt.
+Output for the committed runs: results/cpu_protocol*/diagnostics/attack_episodes.txt (the first
+protocol's file was written before the discounted column existed; its runs keep only their actors
+now, so the min-Q attack refuses them).
 """
 
 from __future__ import annotations
