@@ -207,3 +207,15 @@ def test_upgrade_says_when_the_dataset_on_disk_is_a_rebuild(trained: Path, tmp_p
     else:
         upgrade_run(run)
         assert json.loads((run / "config.json").read_text())["upgraded"]["data"].endswith(expected)
+
+
+def test_upgrade_of_a_complete_run_changes_nothing_and_loads_no_dataset(trained: Path, tmp_path: Path) -> None:
+    from raorl.run_upgrade import upgrade_run
+
+    run = committed_copy(trained, tmp_path / "run")
+    cfg = json.loads((run / "config.json").read_text())
+    cfg["dataset"] = str(tmp_path / "gone.hdf5")  # would fail to load if upgrade looked at it
+    (run / "config.json").write_text(json.dumps(cfg))
+    before = (run / "config.json").read_bytes()
+    assert upgrade_run(run) == f"{run}: nothing to upgrade"
+    assert (run / "config.json").read_bytes() == before

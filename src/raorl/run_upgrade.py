@@ -57,10 +57,12 @@ def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = T
     from raorl.train import read_run_config
 
     config, _, _ = read_run_config(run_dir)
+    if {"obs_mean", "data"} <= config.keys():
+        return f"{run_dir}: nothing to upgrade"  # no dataset load for a run in the current layout
     upgraded = dict(config.get("upgraded", {}))
     done = []
     from_state = False
-    mean, data, rel = _dataset_facts(config, run_dir)  # find_old_runs finds only runs that lack one of them
+    mean, data, rel = _dataset_facts(config, run_dir)
     if "obs_mean" not in config:
         weights, from_state = _agent_files(run_dir, config, dtype, critic)
         config["obs_mean"] = mean.tolist()
