@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -15,6 +16,7 @@ SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 def _load(name: str):
     spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses resolve their annotations through sys.modules
     spec.loader.exec_module(module)
     return module
 
@@ -44,3 +46,23 @@ def test_forward_distance_discounted_return_and_distance(gamma: float) -> None:
     # a reset starts both measurements again
     env.reset(seed=4)
     assert env.discounted == 0.0 and env.distance == 0.0
+
+
+def test_attack_summary_pairs_each_condition_with_the_same_runs_clean_line() -> None:
+    summary = _load("attack_summary")
+    text = "\n".join([
+        "results/x/run_a seed 0, Hopper-v5, episodes with reset seeds 0-1, discounted at gamma 0.99",
+        "  clean   eps 0     return   900.0  discounted  200.0  lengths [1000, 300]  distance (m) [18.2, 4.0]",
+        "  min_q   eps 0.05  return  1000.0  discounted  150.0  lengths [1000, 1000]  distance (m) [14.0, 15.0]",
+        "results/x/run_b seed 1, Hopper-v5, episodes with reset seeds 0-1, discounted at gamma 0.99",
+        "  clean   eps 0     return   500.0  discounted  100.0  lengths [250, 260]  distance (m) [4.0, 4.1]",
+        "  min_q   eps 0.05  return   700.0  discounted  120.0  lengths [400, 1000]  distance (m) [6.0, 13.0]",
+        "results/x/run_c seed 0, Walker2d-v5, episodes with reset seeds 0-0",  # written before the discounted column
+        "  clean   eps 0     return   572.0  lengths [165]  distance (m) [2.4]",
+    ])
+    rows = summary.rows(summary.read(text))
+    assert rows[2:] == [
+        "| Hopper-v5 | clean | 2 | 100.0-200.0 (150.0) | - | 700 | 1 of 4 | 18.2-18.2 | 250-300 |",
+        "| Hopper-v5 | min_q eps 0.05 | 2 | 120.0-150.0 (135.0) | 1 of 2 | 850 | 3 of 4 | 13.0-15.0 | 400-400 |",
+        "| Walker2d-v5 | clean | 1 | - | - | 572 | 0 of 1 | - | 165-165 |",
+    ]
