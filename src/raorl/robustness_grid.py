@@ -20,6 +20,8 @@ ATTACKS: tuple[str, ...] = get_args(Attack)
 DYNAMICS: tuple[str, ...] = get_args(Dynamics)
 DEFAULT_EPS: tuple[float, ...] = (0.0, 0.025, 0.05, 0.075, 0.1)
 """Attack radii of the paper's Table 2 (right), in units of the dataset's per-dimension state std."""
+DEFAULT_ATTACK_STEPS = 10
+"""Projected signed-gradient steps of a first-order attack unless a sweep says otherwise."""
 DEFAULT_RATIOS: tuple[float, ...] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 """Scale factors of the changed dynamics (the paper's Figure 2 spans 0.5-1.5)."""
 
@@ -34,7 +36,7 @@ class RobustnessGrid:
     """Observation attack (an L-inf ball of eps x the dataset's state std), swept over `eps`."""
     eps: Annotated[tuple[NonNegative, ...], NonEmpty] = DEFAULT_EPS
     """Attack radii (the paper's Table 2 right)."""
-    attack_steps: AtLeastOne = 10
+    attack_steps: AtLeastOne = DEFAULT_ATTACK_STEPS
     """Signed-gradient steps of a first-order attack."""
     attack_order: AttackOrder = "first"
     """first: projected gradient steps; zero: best of 50 random samples (RORL)."""

@@ -41,9 +41,6 @@ class Estimate:
     low: float
     high: float
 
-    def contains(self, x: float) -> bool:
-        return self.low <= x <= self.high
-
     def text(self, digits: int = 1) -> str:
         """``45.1 [40.2, 50.3]``."""
         return f"{self.value:.{digits}f} [{self.low:.{digits}f}, {self.high:.{digits}f}]"
@@ -97,10 +94,15 @@ def aggregate(scores: Mapping[str, np.ndarray], reps: int = REPS, seed: int = 0)
 
 
 def _improvement(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """P(X > Y) (ties one half) averaged over tasks, for (..., runs, tasks) stacks of x and y."""
-    diff = x[..., :, None, :] - y[..., None, :, :]
-    per_task = ((diff > 0) + 0.5 * (diff == 0)).mean(axis=(-3, -2))
-    return per_task.mean(axis=-1)
+    """P(X > Y) (ties one half) averaged over tasks, for (..., runs, tasks) stacks of x and y.
+
+    One task at a time: the pairwise differences of all tasks at once take reps x runs^2 x tasks numbers
+    (480 MB at 20,000 resamples, 10 seeds and 30 datasets)."""
+    per_task = []
+    for t in range(x.shape[-1]):
+        diff = x[..., :, None, t] - y[..., None, :, t]
+        per_task.append(((diff > 0) + 0.5 * (diff == 0)).mean(axis=(-2, -1)))
+    return np.mean(per_task, axis=0)
 
 
 def probability_of_improvement(x: np.ndarray, y: np.ndarray, reps: int = REPS, seed: int = 0) -> Estimate:

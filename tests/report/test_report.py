@@ -17,21 +17,22 @@ ME, MED = "raorl/hopper/medium-expert-v0", "raorl/hopper/medium-v0"
 
 def write_run(root: Path, name: str, dataset: str, algo: str, adversary: bool, finals: list[float],
               steps: int = 100, last_step: int | None = None, batch: int = 256,
-              data_level: float | None = None) -> Path:
+              data_level: float | None = None, first_seed: int = 0, overrides: tuple[str, ...] = ()) -> Path:
     """A run directory as raorl.train writes it: config.json and metrics.jsonl with two evaluations; without
     ``data_level``, the config.json of a run that predates the data record."""
     run = root / "trials" / name
     run.mkdir(parents=True)
     config = {"train": {"dataset": dataset, "algo": algo, "adversary": adversary, "eps": None, "alpha": None,
-                        "steps": steps, "seeds": len(finals), "seed": 0, "set": []},
+                        "steps": steps, "seeds": len(finals), "seed": first_seed, "set": list(overrides)},
               "algo": {"batch_size": batch}, "dataset": dataset, "env_id": "Hopper-v5"}
     if data_level is not None:
         config["data"] = {"transitions": 1000, "episodes": 10, "return_mean": 1.0, "level": data_level}
     (run / "config.json").write_text(json.dumps(config))
     last = steps if last_step is None else last_step
     # the earlier evaluation is deliberately different: only the last one of each seed counts
-    rows = [{"step": last // 2, "seed": s, "score_mean": f - 30.0, "score_std": 1.0} for s, f in enumerate(finals)]
-    rows += [{"step": last, "seed": s, "score_mean": f, "score_std": 1.0} for s, f in enumerate(finals)]
+    rows = [{"step": last // 2, "seed": s, "score_mean": f - 30.0, "score_std": 1.0}
+            for s, f in enumerate(finals, start=first_seed)]
+    rows += [{"step": last, "seed": s, "score_mean": f, "score_std": 1.0} for s, f in enumerate(finals, start=first_seed)]
     (run / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     return run
 
@@ -139,7 +140,7 @@ def test_robustness_table_with_paper_column(results: Path) -> None:
 
 def test_robustness_budget_counts_only_the_seeds_with_results(results: Path) -> None:
     # a fourth ReBRAC seed has trained but has no robustness results yet (its sweeps still to run)
-    write_run(results, "me__rebrac__base_s3", ME, "rebrac", False, [0.0, 0.0, 0.0, 99.0])
+    write_run(results, "me__rebrac__base_s3", ME, "rebrac", False, [99.0], first_seed=3)
     make_report(results)
     text = (results / "report" / "report.md").read_text()
     assert "4 seeds (ReBRAC)" in text[text.index("## Table 1"):]  # the training table counts it
@@ -279,16 +280,16 @@ def test_antmaze_and_adroit_rows_in_the_papers_order_with_an_average_per_block(t
 def test_attack_that_raises_both_scores_is_not_a_verdict(tmp_path: Path) -> None:
     # weak policies can do better under perturbation; neither method "degrades", so no claim is decided
     root = tmp_path / "sweep"
-    raorl_me = write_run(root, "me__rebrac__raorl", ME, "rebrac", True, [30.0, 30.0])
-    rebrac_me = write_run(root, "me__rebrac__base", ME, "rebrac", False, [30.0, 30.0])
-    write_attack(raorl_me, {0.0: [30.0] * 2, 0.05: [60.0] * 2, 0.1: [40.0] * 2})
-    write_attack(rebrac_me, {0.0: [30.0] * 2, 0.05: [80.0] * 2, 0.1: [50.0] * 2})
+    raorl_me = write_run(root, "me__rebrac__raorl", ME, "rebrac", True, [30.0] * 3)
+    rebrac_me = write_run(root, "me__rebrac__base", ME, "rebrac", False, [30.0] * 3)
+    write_attack(raorl_me, {0.0: [30.0] * 3, 0.05: [60.0] * 3, 0.1: [40.0] * 3})
+    write_attack(rebrac_me, {0.0: [30.0] * 3, 0.05: [80.0] * 3, 0.1: [50.0] * 3})
     make_report(root)
     text = (root / "report" / "report.md").read_text()
     claims = text[text.index("## Claims"):text.index("## Table 1")]
     assert "under the min_q (first order) attack: **not testable**: the attack raised both methods' scores " \
            "(mean drop from the smallest radius to the mean over the larger ones -20.0 (RAORL) vs -35.0 (ReBRAC), " \
-           "1 dataset x 2 vs 2 seeds)." in claims
+           "1 dataset x 3 vs 3 seeds)." in claims
 
 
 def test_readme_block_is_replaced_and_the_rest_kept(results: Path, tmp_path: Path) -> None:
@@ -441,3 +442,65 @@ def test_recent_averages_each_seeds_last_evaluations() -> None:
     assert run.recent(3) == {0: (40, 30.0), 1: (40, 60.0)}
     assert run.recent(1) == run.final == {0: (40, 40.0), 1: (40, 80.0)}
     assert run.recent(10) == {0: (40, 25.0), 1: (40, 50.0)}
+
+
+def claims_of(root: Path) -> str:
+    make_report(root)
+    text = (root / "report" / "report.md").read_text()
+    return text[text.index("## Claims"):text.index("## Did the base") if "## Did the base" in text else text.index("## Table 1")]
+
+
+def test_a_seed_more_on_one_dataset_does_not_cut_the_others_out(tmp_path: Path) -> None:
+    # four datasets at 3 seeds where RAORL wins every pair, one at 4 where it loses every pair: 15 pairs at
+    # 3 seeds against 4 at 4, so the claim keeps all five datasets at their first 3 seeds (P = 4/5)
+    for d in ("medium", "medium-expert", "medium-replay", "expert"):
+        write_run(tmp_path, f"{d}_base", f"raorl/hopper/{d}-v0", "rebrac", False, [50.0] * 3)
+        write_run(tmp_path, f"{d}_adv", f"raorl/hopper/{d}-v0", "rebrac", True, [60.0] * 3)
+    write_run(tmp_path, "random_base", "raorl/hopper/random-v0", "rebrac", False, [50.0] * 4)
+    write_run(tmp_path, "random_adv", "raorl/hopper/random-v0", "rebrac", True, [40.0] * 4)
+    claims = claims_of(tmp_path)
+    assert "P(RAORL > ReBRAC) = 0.80 [0.80, 0.80]" in claims
+    assert ("(5 datasets x 3 vs 3 seeds; RAORL: the first 3 seeds where a dataset has more; ReBRAC: the first 3 "
+            "seeds where a dataset has more)") in claims
+
+
+def test_no_verdict_from_fewer_than_three_seeds(tmp_path: Path) -> None:
+    # two seeds that differ by 0.1 would read "held" at P = 1.00 [1.00, 1.00]: the bootstrap has no spread
+    write_run(tmp_path, "me_base", ME, "rebrac", False, [60.0, 60.0])
+    write_run(tmp_path, "me_adv", ME, "rebrac", True, [60.1, 60.1])
+    claims = claims_of(tmp_path)
+    assert "- RAORL >= ReBRAC (final score): not tested (no dataset has 3 finished seeds of both)." in claims
+    assert "**held**" not in claims
+
+
+def test_claims_are_judged_on_the_paper_setting_only(tmp_path: Path) -> None:
+    # a RAORL run with a further override is another method; the paper-setting one decides the claim
+    write_run(tmp_path, "me_base", ME, "rebrac", False, [51.0, 50.0, 52.0])
+    write_run(tmp_path, "me_adv", ME, "rebrac", True, [91.0, 90.0, 92.0])
+    write_run(tmp_path, "me_adv_lr", ME, "rebrac", True, [11.0, 10.0, 12.0], overrides=("actor_lr=1e-5",))
+    claims = claims_of(tmp_path)
+    assert "- RAORL >= ReBRAC (final score): **held**: P(RAORL > ReBRAC) = 1.00 [1.00, 1.00]; mean 91.0 [" in claims
+
+
+def test_attack_claims_leave_out_sweeps_over_other_radii(results: Path) -> None:
+    # ReBRAC swept hopper-medium at 0 and 0.1 only, RAORL at 0, 0.05 and 0.1: their drops are not comparable
+    raorl_med = results / "trials" / "med__rebrac__raorl"
+    write_attack(raorl_med, {0.0: [80.0] * 3, 0.05: [70.0] * 3, 0.1: [60.0] * 3})
+    write_attack(results / "trials" / "med__rebrac__base", {0.0: [80.0] * 3, 0.1: [10.0] * 3})
+    claims = claims_of(results)
+    line = next(ln for ln in claims.splitlines() if "under the min_q (first order) attack" in ln)
+    assert "1 dataset x 3 vs 3 seeds." in line
+    assert line.endswith(f"Left out, the two methods swept at different radii: {MED}.")
+
+
+def test_two_finished_runs_of_one_seed_are_an_error(results: Path) -> None:
+    write_run(results, "me__iql__base_again", ME, "iql", False, [10.0])
+    with pytest.raises(ValueError, match=r"me__iql__base and .*me__iql__base_again: both hold seed 0 of IQL on "
+                                         r"raorl/hopper/medium-expert-v0 at update 100"):
+        make_report(results)
+
+
+def test_attack_steps_other_than_the_default_are_a_sweep_of_their_own() -> None:
+    assert Condition("min_q", eps=0.1, attack_order="first", attack_steps=10).label == "min_q (first order)"
+    assert Condition("min_q", eps=0.1, attack_order="first", attack_steps=1).label == "min_q (first order, 1 step)"
+    assert Condition("min_q", eps=0.1, attack_order="zero").label == "min_q (zero order)"

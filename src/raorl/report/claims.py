@@ -18,7 +18,7 @@ import numpy as np
 
 from raorl import stats
 from raorl.markdown import count, table
-from raorl.report.learned import Learned, below_data
+from raorl.report.learned import MIN_SEEDS, Learned, below_data
 from raorl.report.runs import Method, Run
 from raorl.report.scores import Score, dataset_order, method_order
 from raorl.report.tables import ATTACK_NAMES, SeedKey, robustness_curves
@@ -67,19 +67,29 @@ def _matrix(cells: Sequence[Mapping[Any, float]], n: int) -> tuple[np.ndarray, s
     return np.array(columns, dtype=np.float64).T, note
 
 
-def compare(cells: Mapping[str, tuple[Mapping[Any, float], Mapping[Any, float]]], a: Method, b: Method) -> Comparison | None:
-    """dataset -> (a's per-seed values, b's) as a comparison; None without a dataset holding both.
-
-    rliable needs as many runs of a method on every task: the comparison takes the datasets where both
-    cells have the most seeds (``n``, the largest count that both cells of some dataset reach) and the first
-    ``n`` seeds of each, so that a dataset whose trials are still coming in does not cut every other
-    dataset down to its count; the note names the datasets left out. With every cell complete, every
-    dataset is in."""
-    have = {d: min(len(va), len(vb)) for d, (va, vb) in cells.items() if va and vb}
-    if not have:
+def _seeds_used(have: Mapping[str, int]) -> int | None:
+    """The number of seeds per dataset that puts the most (dataset, seed) pairs into a comparison, at least
+    :data:`MIN_SEEDS` (ties: the smaller number, which keeps more datasets); None when no dataset has that many."""
+    candidates = [n for n in set(have.values()) if n >= MIN_SEEDS]
+    if not candidates:
         return None
-    n = max(have.values())
-    datasets = tuple(sorted((d for d, k in have.items() if k == n), key=dataset_order))
+    return max(candidates, key=lambda n: (n * sum(k >= n for k in have.values()), -n))
+
+
+def compare(cells: Mapping[str, tuple[Mapping[Any, float], Mapping[Any, float]]], a: Method, b: Method) -> Comparison | None:
+    """dataset -> (a's per-seed values, b's) as a comparison; None without a dataset where both have
+    :data:`MIN_SEEDS` seeds (fewer give a bootstrap interval with no spread, and a verdict from nothing).
+
+    rliable needs as many runs of a method on every task: the comparison takes ``n`` seeds of every dataset
+    where both cells have at least ``n`` (the first ``n``, in seed order), with ``n`` chosen to compare the most
+    (dataset, seed) pairs, so that neither a dataset whose trials are still coming in nor one with a seed more
+    than the others cuts the rest down; the note names the datasets left out. With every cell complete,
+    every dataset is in with all its seeds."""
+    have = {d: min(len(va), len(vb)) for d, (va, vb) in cells.items() if va and vb}
+    n = _seeds_used(have)
+    if n is None:
+        return None
+    datasets = tuple(sorted((d for d, k in have.items() if k >= n), key=dataset_order))
     x, note_a = _matrix([cells[d][0] for d in datasets], n)
     y, note_b = _matrix([cells[d][1] for d in datasets], n)
     notes = [f"{m.label()}: {note}" for m, note in ((a, note_a), (b, note_b)) if note]
@@ -90,10 +100,11 @@ def compare(cells: Mapping[str, tuple[Mapping[Any, float], Mapping[Any, float]]]
     return Comparison(a, b, datasets, x, y, "; ".join(notes))
 
 
-def _paper_settings(methods: Iterable[Method], base_label: str) -> list[Method]:
-    """The methods named ``base_label`` at the per-dataset default eps and alpha."""
-    return sorted({m for m in methods if m.base_label == base_label and m.eps is None and m.alpha is None},
-                  key=method_order)
+def _paper_setting(methods: Iterable[Method], base_label: str) -> Method | None:
+    """The method named ``base_label`` at the per-dataset default eps and alpha and no further overrides (the
+    setting the paper's claims are about; runs with other settings have tables of their own), if any."""
+    return next((m for m in methods if m.base_label == base_label and m.eps is None and m.alpha is None
+                 and not m.overrides), None)
 
 
 def score_comparisons(scores: dict[tuple[str, Method], Score]) -> list[Comparison]:
@@ -101,12 +112,13 @@ def score_comparisons(scores: dict[tuple[str, Method], Score]) -> list[Compariso
     methods = {m for _, m in scores}
     out = []
     for label, _ in COMPARED:
-        for a in _paper_settings(methods, label):
-            cells = {d: (scores[(d, a)].per_seed, scores[(d, a.base)].per_seed)
-                     for d, m in scores if m == a and (d, a.base) in scores}
-            comparison = compare(cells, a, a.base)
-            if comparison is not None:
-                out.append(comparison)
+        if (a := _paper_setting(methods, label)) is None:
+            continue
+        cells = {d: (scores[(d, a)].per_seed, scores[(d, a.base)].per_seed)
+                 for d, m in scores if m == a and (d, a.base) in scores}
+        comparison = compare(cells, a, a.base)
+        if comparison is not None:
+            out.append(comparison)
     return out
 
 
@@ -137,7 +149,7 @@ def claims(comparisons: Sequence[Comparison], pairs: Sequence[tuple[Run, Any]],
         c = by_label.get(label)
         if c is None:
             if label != "TD3+BC+RA":  # the paper's claims are always listed; the third only when tested
-                lines.append(f"- {what}: not tested (no dataset has both).")
+                lines.append(f"- {what}: not tested (no dataset has {MIN_SEEDS} finished seeds of both).")
             continue
         lines.append(f"- {what}: {_reading(c)}.")
         below = [d for d in below_data(results, c.b) if d in c.datasets]
@@ -159,27 +171,33 @@ def _attack_claims(pairs: Sequence[tuple[Run, Any]]) -> list[str]:
     for label in attacks:
         what = f"RAORL degrades less than ReBRAC under the {label} attack"
         cells: dict[str, tuple[dict[SeedKey, float], dict[SeedKey, float]]] = {}
-        found: Method | None = None
+        other_radii = []
+        a = _paper_setting({m for (_, lab), per in curves.items() if lab == label for m in per}, "RAORL")
         for (dataset, lab), per in curves.items():
-            for a in _paper_settings(per, "RAORL") if lab == label else []:
-                if a.base in per:
-                    found = a
-                    # a smaller drop is the better outcome: compare the negated drops
-                    cells[dataset] = ({k: -v for k, v in per[a].drops().items()},
-                                      {k: -v for k, v in per[a.base].drops().items()})
-        c = None if found is None else compare(cells, found, found.base)
+            if a is None or lab != label or a not in per or a.base not in per:
+                continue
+            if sorted(per[a].points) != sorted(per[a.base].points):
+                other_radii.append(dataset)  # drops over different radii are not the same quantity
+                continue
+            # a smaller drop is the better outcome: compare the negated drops
+            cells[dataset] = ({k: -v for k, v in per[a].drops().items()},
+                              {k: -v for k, v in per[a.base].drops().items()})
+        c = None if a is None else compare(cells, a, a.base)
+        unmatched = (f" Left out, the two methods swept at different radii: {', '.join(sorted(other_radii, key=dataset_order))}."
+                     if other_radii else "")
         if c is None:
-            lines.append(f"- {what}: not tested (no dataset has both curves).")
+            lines.append(f"- {what}: not tested (no dataset has both curves over the same radii with "
+                         f"{MIN_SEEDS} seeds each).{unmatched}")
             continue
         da, db = float(-c.x.mean()), float(-c.y.mean())
         numbers = (f"mean drop from the smallest radius to the mean over the larger ones {da:.1f} (RAORL) vs "
                    f"{db:.1f} (ReBRAC), {_size(c)}")
         if da < 0 and db < 0:
             # the attack raised both scores: neither degraded, so "less" has no meaning here
-            lines.append(f"- {what}: **not testable**: the attack raised both methods' scores ({numbers}).")
+            lines.append(f"- {what}: **not testable**: the attack raised both methods' scores ({numbers}).{unmatched}")
             continue
         p = c.improvement
-        lines.append(f"- {what}: **{stats.verdict(p)}**: P(RAORL's drop < ReBRAC's) = {p.text(2)}; {numbers}.")
+        lines.append(f"- {what}: **{stats.verdict(p)}**: P(RAORL's drop < ReBRAC's) = {p.text(2)}; {numbers}.{unmatched}")
     return lines
 
 

@@ -116,7 +116,8 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
                "Below the data, so not learned at this budget: "
                + "; ".join(f"{x.method.label(overrides)} on {x.dataset} ({x.score.text()} vs {x.level:.1f})"
                            for x in below)
-               + ". The claims leave these datasets out of a second reading.")
+               + ". Where such a base is compared with its adversary version, the claim is read a second time "
+               "without these datasets.")
     if at:
         verdict += (" Not shown to exceed the data (the interval contains its level): "
                     + "; ".join(f"{', '.join(ms)} on {d}" for d, ms in at.items()) + ".")

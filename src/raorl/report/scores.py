@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -83,20 +84,30 @@ def final_scores(runs: Iterable[Run], finished_only: bool = False, last: int = 1
     > 1 the mean of its last ``last`` evaluations).
 
     ``finished_only`` leaves out seeds that have not reached their run's configured updates (a trial
-    still training): the claims and statistics compare final scores only."""
+    still training): the claims and statistics compare final scores only. Where two runs of a cell hold
+    the same seed, a finished one counts before one still training, and the one further along between
+    two still training; two equally far are an error naming both directories."""
     cells: dict[tuple[str, Method], list[Run]] = {}
     for run in runs:
         cells.setdefault((run.dataset, run.method), []).append(run)
     out = {}
     for key, group in cells.items():
-        per_seed: dict[int, float] = {}
-        complete = True
+        # seed -> (finished, step, score, run directory) of the agent that represents it: a finished agent before
+        # one still training (a rerun under way), the one further along between two still training
+        chosen: dict[int, tuple[bool, int, float, Path]] = {}
         for run in group:
             for seed, (step, score) in run.recent(last).items():
-                if finished_only and step < run.steps:
-                    continue
-                per_seed[seed] = score
-                complete &= step >= run.steps
+                candidate = (step >= run.steps, step, score, run.run_dir)
+                held = chosen.get(seed)
+                if held is not None and held[:2] == candidate[:2]:
+                    # two agents of one seed equally far: which one the tables should show is not for the report to guess
+                    raise ValueError(f"{held[3]} and {run.run_dir}: both hold seed {seed} of {key[1].label(True)} on "
+                                     f"{key[0]} at update {step}; move one of them out of the results directory")
+                if held is None or candidate[:2] > held[:2]:
+                    chosen[seed] = candidate
+        per_seed = {seed: score for seed, (finished, _, score, _) in sorted(chosen.items())
+                    if finished or not finished_only}
+        complete = all(chosen[seed][0] for seed in per_seed)
         if per_seed:
             out[key] = Score(per_seed, complete, frozenset((r.steps, r.batch_size) for r in group))
     return out

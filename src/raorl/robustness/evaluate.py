@@ -17,7 +17,7 @@ from raorl.robustness.agents import Agent, AgentLoader
 from raorl.robustness.attacks import ObservationAttack
 from raorl.robustness.dynamics import make_perturbed_env
 from raorl.robustness.records import POINTS_FILE, Condition, RobustnessRecord, append_point, read_points, write_results
-from raorl.robustness_grid import RobustnessGrid
+from raorl.robustness_grid import DEFAULT_ATTACK_STEPS, RobustnessGrid
 
 
 def robustness_conditions(
@@ -26,7 +26,7 @@ def robustness_conditions(
     dynamics: str | None = None,
     ratios: Sequence[float] | None = None,
     attack_order: str = "first",
-    attack_steps: int = 10,
+    attack_steps: int = DEFAULT_ATTACK_STEPS,
 ) -> list[Condition]:
     """The points of one sweep: an attack over ``eps`` or a dynamics factor over ``ratios``, checked as a
     :class:`~raorl.robustness_grid.RobustnessGrid` (the rules of ``raorl robustness`` and the sweep YAMLs).
@@ -94,7 +94,7 @@ def evaluate_robustness(
     seed: int,
     out_dir: str | Path,
     workers: int = 1,
-    attack_steps: int = 10,
+    attack_steps: int = DEFAULT_ATTACK_STEPS,
     attack_order: str = "first",
     loader: AgentLoader | None = None,
     max_episode_steps: int | None = None,

@@ -16,8 +16,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 from raorl.checkpoint import atomic_write_bytes
+from raorl.markdown import count
 from raorl.robustness.attacks import AttackConfig
-from raorl.robustness_grid import ATTACKS, Attack, AttackOrder, Dynamics
+from raorl.robustness_grid import ATTACKS, DEFAULT_ATTACK_STEPS, Attack, AttackOrder, Dynamics
 from raorl.validation import RULES, AtLeastOne, ConfigError, NonNegative, Positive, check_fields, parse
 
 CONDITION_FIELDS: tuple[str, ...] = ("perturbation", "eps", "mass_ratio", "friction_ratio", "gravity_ratio",
@@ -70,7 +71,11 @@ class Condition:
     @property
     def label(self) -> str:
         """Human-readable name of the sweep this point belongs to (a plot panel title)."""
-        return self.perturbation if self.attack_order is None else f"{self.perturbation} ({self.attack_order} order)"
+        if self.attack_order is None:
+            return self.perturbation
+        # sweeps of other step counts are other attacks, so they get curves of their own
+        steps = "" if self.attack_steps in (None, DEFAULT_ATTACK_STEPS) else f", {count(self.attack_steps, 'step')}"
+        return f"{self.perturbation} ({self.attack_order} order{steps})"
 
     def attack(self) -> AttackConfig | None:
         if self.perturbation not in ATTACKS:
