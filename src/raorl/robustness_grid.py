@@ -55,6 +55,11 @@ class RobustnessGrid:
         check_fields(self)
         if (self.attack is None) == (self.dynamics is None):
             raise ValueError("give exactly one of attack or dynamics")
+        # a repeated value would be evaluated, stored and averaged twice
+        for name in ("eps", "ratios"):
+            values = getattr(self, name)
+            if len(set(values)) != len(values):
+                raise ValueError(f"{name}: {list(values)} repeats a value")
 
     def evaluate_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of raorl.robustness.evaluate_robustness for this sweep (the unused grid left out)."""

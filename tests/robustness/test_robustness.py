@@ -35,6 +35,7 @@ from raorl.robustness import (
     robustness_conditions,
     write_results,
 )
+from raorl.robustness_grid import DEFAULT_ATTACK_STEPS, RobustnessGrid
 
 ENV = "Hopper-v5"
 OBS_DIM, ACT_DIM = 11, 3
@@ -87,7 +88,8 @@ def clean_returns(agent: Agent, episodes: int, seed: int) -> np.ndarray:
 
 @pytest.mark.parametrize("cfg", ALL_ATTACKS, ids=lambda c: f"{c.kind}-{c.order}")
 def test_eps_zero_is_the_clean_evaluation_bit_for_bit(agent: Agent, cfg: AttackConfig) -> None:
-    condition = Condition(cfg.kind, eps=0.0, attack_order=cfg.order, attack_steps=cfg.steps)
+    (condition,) = robustness_conditions(cfg.kind, eps=[0.0], attack_order=cfg.order, attack_steps=cfg.steps)
+    assert condition.attack() == cfg
     record = evaluate_point(agent, condition, episodes=2, seed=3, max_episode_steps=STEPS)
     np.testing.assert_array_equal(np.array(record.returns), clean_returns(agent, 2, 3))
 
@@ -212,6 +214,21 @@ def test_ratio_two_changes_what_the_simulator_uses(dynamics: str, field: str) ->
     assert not np.allclose(_rollout(scaled), _rollout(nominal))
 
 
+def test_scaled_masses_recompute_the_derived_constants() -> None:
+    # the model must be the one an XML with these masses compiles to: subtree masses and the centre of mass
+    # MuJoCo computes follow the new masses (writing body_mass alone leaves both at the nominal model's)
+    (condition,) = robustness_conditions(dynamics="mass", ratios=[2.0])
+    nominal, scaled = gym.make(ENV), make_perturbed_env(ENV, condition)
+    scaled.reset(seed=0)
+    m, d = scaled.unwrapped.model, scaled.unwrapped.data
+    np.testing.assert_allclose(m.body_subtreemass, 2 * nominal.unwrapped.model.body_subtreemass, rtol=1e-12)
+    assert not np.allclose(m.dof_invweight0, nominal.unwrapped.model.dof_invweight0)
+    scaled.step(np.zeros(ACT_DIM))
+    bodies = np.arange(1, m.nbody)  # the torso (body 1) is the root of every other body of Hopper
+    true_com = (m.body_mass[bodies, None] * d.xipos[bodies]).sum(axis=0) / m.body_mass[bodies].sum()
+    np.testing.assert_allclose(d.subtree_com[1], true_com, atol=1e-12)
+
+
 def test_mass_friction_is_the_full_grid() -> None:
     grid = robustness_conditions(dynamics="mass_friction", ratios=[0.5, 1.5])
     assert [(c.mass_ratio, c.friction_ratio, c.magnitude) for c in grid] == [
@@ -247,7 +264,6 @@ def test_cli_options_and_sweep_entries_share_one_grid() -> None:
     import dataclasses
 
     from raorl.robustness import RobustnessArgs
-    from raorl.robustness_grid import RobustnessGrid
     from raorl.sweep import RobustnessSpec
 
     grid = {f.name for f in dataclasses.fields(RobustnessGrid)}
@@ -364,3 +380,28 @@ def test_cli_evaluates_a_trained_run(hopper_hdf5: Path, tmp_path: Path, capsys: 
     # eps = 0 is the run's own clean evaluation
     clean = run_episodes(partial(gym.make, ENV), jax.jit(agents[1].act), 1, 0).returns
     assert [r.returns for r in records if (r.seed, r.condition.eps) == (1, 0.0)] == [tuple(clean)]
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"perturbation": "mass", "mass_ratio": 0.5, "friction_ratio": 2.0},   # would scale friction too
+    {"perturbation": "friction", "eps": 0.1},
+    {"perturbation": "min_q", "eps": 0.1, "gravity_ratio": 0.9},
+    {"perturbation": "random", "eps": 0.1, "attack_order": "first"},
+    {"perturbation": "min_q", "eps": 0.1, "attack_order": "zero", "attack_steps": 3},
+])
+def test_a_condition_refuses_fields_its_perturbation_does_not_use(kwargs: dict) -> None:
+    with pytest.raises(ValueError, match=kwargs["perturbation"]):
+        Condition(**kwargs)
+
+
+def test_a_first_order_condition_without_steps_means_the_default() -> None:
+    condition = Condition("min_q", eps=0.1, attack_order="first")
+    assert condition.attack().steps == DEFAULT_ATTACK_STEPS
+    assert condition.label == Condition("min_q", eps=0.1, attack_order="first", attack_steps=10).label
+
+
+@pytest.mark.parametrize("grid", [{"attack": "random", "eps": (0.05, 0.05)},
+                                  {"dynamics": "mass", "ratios": (1.0, 0.5, 1.0)}])
+def test_a_grid_with_a_repeated_value_is_refused(grid: dict) -> None:
+    with pytest.raises(ValueError, match="repeats a value"):
+        RobustnessGrid(**grid)

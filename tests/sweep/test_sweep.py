@@ -418,7 +418,7 @@ def test_interrupted_sweep_resumes_only_what_is_missing(tmp_path: Path, hopper_h
     # the report reads the sweep's layout: both one-seed trials pool into one cell of two seeds
     report = make_report(out)[0].read_text()
     assert "Budget: 200 updates, batch 32, 2 seeds." in report
-    assert f"## Robustness: {hopper_hdf5}, min_q (first order)" in report
+    assert f"## Robustness: {hopper_hdf5}, min_q (first order, 1 step)" in report
 
 
 @pytest.mark.slow  # 55-70 s on a busy 2-core machine: Ray's start, then a fresh worker imports and compiles

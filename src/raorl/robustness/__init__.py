@@ -16,7 +16,8 @@ Two families of perturbation, each swept over a grid of magnitudes, for every se
   Each non-random attack comes in two orders. *Zero order* (RORL's default): the best of 50
   uniform samples in the ball and the clean state. *First order*: ``k`` signed-gradient steps of
   size ``eps * std / k`` projected back onto the ball (PGD, Madry et al. 2018). ``min_q`` starts
-  at the clean state, so ``k = 1`` is exactly the FGSM step of the paper's Eq. 5 and ``k`` steps
+  at the clean state, so ``k = 1`` is an FGSM step (the step of the paper's Eq. 5, on this attack's
+  objective rather than the training adversary's V(s~)) and ``k`` steps
   reach every corner of the ball; ``action_diff`` starts at a uniform point of the ball as RORL
   does, because the gradient of ``||pi(s~) - pi(s)||^2`` vanishes at ``s~ = s`` and a clean start
   would never move.
@@ -32,7 +33,9 @@ Two families of perturbation, each swept over a grid of magnitudes, for every se
   on a mass x friction grid. All three friction columns (sliding, torsional, rolling) are scaled,
   as RAPPO's evaluation code writes each geom's whole friction vector; the v5 locomotion tasks use
   condim-3 contacts, in which only the sliding coefficient acts, so this equals scaling the sliding
-  column. Only ``body_mass`` is scaled (not ``body_inertia``), as in RAPPO's code.
+  column. Only ``body_mass`` is scaled (not ``body_inertia``), as in RAPPO's code; MuJoCo's derived
+  constants are then recomputed (``mj_setConst``), so subtree masses and contact softness follow the
+  new masses (writing ``body_mass`` alone leaves them at the nominal model's values).
 
 Results are appended point by point to ``points.jsonl`` in the output directory, so an interrupted
 evaluation restarted with the same directory computes only the missing points; ``results.json`` and

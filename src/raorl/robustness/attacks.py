@@ -18,7 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from raorl.robustness.agents import Agent
-from raorl.robustness_grid import Attack, AttackOrder
+from raorl.robustness_grid import DEFAULT_ATTACK_STEPS, Attack, AttackOrder
 from raorl.signed_gradient import signed_descent
 from raorl.validation import RULES, AtLeastOne, check_fields
 
@@ -36,7 +36,7 @@ class AttackConfig:
     """random, min_q or action_diff."""
     order: AttackOrder = "first"
     """first: signed-gradient steps (PGD); zero: best of random samples (ignored by random)."""
-    steps: AtLeastOne = 10
+    steps: AtLeastOne = DEFAULT_ATTACK_STEPS
     """Gradient steps of a first-order attack, each of size eps * std / steps."""
     samples: AtLeastOne = ZERO_ORDER_SAMPLES
     """Random candidates of a zero-order attack (the clean state is always a candidate too)."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 
 from raorl.evaluation import make_env
 from raorl.robustness.records import Condition
@@ -16,7 +17,13 @@ class ScaledDynamics(gym.Wrapper):
 
     The nominal values are read once, when the wrapper is built, and the scaled values are
     written from them again at every reset: ratios never compound, and every episode simulates
-    the intended model even if something else edited it in between.
+    the intended model even if something else edited it in between. Only ``body_mass`` is scaled,
+    not ``body_inertia`` (RAPPO's protocol). After the write MuJoCo's derived constants
+    (``mj_setConst``: subtree masses, the constraint solver's inverse weights) are recomputed, so the
+    model is the one an XML with these masses would compile to; without it the contact softness stays
+    that of the nominal masses and ``subtree_com`` (which Ant's contact-force and Humanoid's
+    observations are measured about) is off by the mass ratio. At ratio 1 the constants come out
+    bit for bit as compiled.
     """
 
     def __init__(self, env: gym.Env, mass_ratio: float = 1.0, friction_ratio: float = 1.0,
@@ -35,6 +42,7 @@ class ScaledDynamics(gym.Wrapper):
         model.body_mass[:] = self._nominal[0] * mass
         model.geom_friction[:] = self._nominal[1] * friction
         model.opt.gravity[:] = self._nominal[2] * gravity
+        mujoco.mj_setConst(model, self.env.unwrapped.data)  # the next reset overwrites the scratch state it leaves
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         self._apply()

@@ -18,7 +18,7 @@ from typing import Any, Literal
 from raorl.checkpoint import atomic_write_bytes
 from raorl.markdown import count
 from raorl.robustness.attacks import AttackConfig
-from raorl.robustness_grid import ATTACKS, DEFAULT_ATTACK_STEPS, Attack, AttackOrder, Dynamics
+from raorl.robustness_grid import ATTACKS, DEFAULT_ATTACK_STEPS, DYNAMICS, Attack, AttackOrder, Dynamics
 from raorl.validation import RULES, AtLeastOne, ConfigError, NonNegative, Positive, check_fields, parse
 
 CONDITION_FIELDS: tuple[str, ...] = ("perturbation", "eps", "mass_ratio", "friction_ratio", "gravity_ratio",
@@ -32,6 +32,11 @@ RESULTS_CSV = "results.csv"
 
 class ResultsError(ValueError):
     """A robustness results file that cannot be read; the message names the file and the field."""
+
+
+_RATIOS_USED: dict[str, tuple[str, ...]] = {"mass": ("mass",), "friction": ("friction",), "gravity": ("gravity",),
+                                            "mass_friction": ("mass", "friction")}
+"""The simulator ratios each changed-dynamics perturbation sets (an attack sets none)."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +62,20 @@ class Condition:
 
     def __post_init__(self) -> None:
         check_fields(self)
+        # a field the perturbation does not use would be silently applied (ratios) or split one experiment's
+        # resume keys in two (order, steps): refuse it
+        ratios = {"mass": self.mass_ratio, "friction": self.friction_ratio, "gravity": self.gravity_ratio}
+        used = _RATIOS_USED.get(self.perturbation, ())
+        if off := [f"{k}_ratio={v:g}" for k, v in ratios.items() if k not in used and v != 1.0]:
+            raise ValueError(f"{self.perturbation}: {', '.join(off)} does not belong to this perturbation (must be 1)")
+        if self.perturbation in DYNAMICS:
+            if self.eps != 0.0 or self.attack_order is not None or self.attack_steps is not None:
+                raise ValueError(f"{self.perturbation}: eps, attack_order and attack_steps belong to observation "
+                                 "attacks")
+        elif self.perturbation == "random" and self.attack_order is not None:
+            raise ValueError("random: the random attack has no attack_order")
+        if self.attack_steps is not None and (self.attack_order == "zero" or self.perturbation == "random"):
+            raise ValueError(f"{self.perturbation}: attack_steps belongs to first-order attacks")
 
     @property
     def magnitude(self) -> float | None:
@@ -80,7 +99,7 @@ class Condition:
     def attack(self) -> AttackConfig | None:
         if self.perturbation not in ATTACKS:
             return None
-        return AttackConfig(self.perturbation, self.attack_order or "first", self.attack_steps or 1)
+        return AttackConfig(self.perturbation, self.attack_order or "first", self.attack_steps or DEFAULT_ATTACK_STEPS)
 
 
 @dataclass(frozen=True)
