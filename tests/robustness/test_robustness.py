@@ -268,7 +268,7 @@ def test_cli_options_and_sweep_entries_share_one_grid() -> None:
 
     grid = {f.name for f in dataclasses.fields(RobustnessGrid)}
     assert {"attack", "eps", "dynamics", "ratios", "episodes", "max_episode_steps"} <= grid
-    for kind, own in ((RobustnessArgs, {"runs", "out", "workers"}), (RobustnessSpec, {"datasets", "algorithms", "adversary"})):
+    for kind, own in ((RobustnessArgs, {"runs", "out", "workers", "redo"}), (RobustnessSpec, {"datasets", "algorithms", "adversary"})):
         assert {f.name for f in dataclasses.fields(kind)} == grid | own
     args = RobustnessArgs(runs=(Path("r"),), dynamics="friction", ratios=(0.5, 2.0), episodes=3)
     spec = RobustnessSpec(datasets=("d",), dynamics="friction", ratios=(0.5, 2.0), episodes=3)
@@ -347,6 +347,30 @@ def test_restart_computes_only_the_missing_points(agent: Agent, tmp_path: Path,
     assert computed == [0.05, 0.1]
     assert resumed == full
     assert load_results([out]) == full and len(points.read_text().splitlines()) == 3
+
+
+def test_redo_recomputes_this_sweeps_points_and_keeps_the_others(agent: Agent, tmp_path: Path,
+                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "robust"
+    common = dict(episodes=1, seed=0, max_episode_steps=10, progress=False, out_dir=out)
+    gravity = evaluate_robustness([agent], dynamics="gravity", ratios=[0.5], **common)
+    mass = evaluate_robustness([agent], dynamics="mass", ratios=[0.5, 1.5], **common)
+    # a stale point: what the mass sweep stored before a change to the evaluation code
+    points = out / "points.jsonl"
+    stale = [json.loads(line) for line in points.read_text().splitlines()]
+    for row in stale:
+        row["score_mean"] = -1.0 if row["perturbation"] == "mass" else row["score_mean"]
+    points.write_text("".join(json.dumps(row) + "\n" for row in stale))
+
+    computed: list[float] = []
+    real = rb.evaluate_point
+    monkeypatch.setattr(rb.evaluate, "evaluate_point",
+                        lambda a, c, *args: computed.append(c.mass_ratio) or real(a, c, *args))
+    assert evaluate_robustness([agent], dynamics="mass", ratios=[0.5, 1.5], **common) != mass  # resumed: stale
+    assert computed == []
+    redone = evaluate_robustness([agent], dynamics="mass", ratios=[0.5, 1.5], redo=True, **common)
+    assert computed == [0.5, 1.5] and redone == mass
+    assert sorted(load_results([out]), key=lambda r: r.condition.perturbation) == gravity + mass
 
 
 @pytest.mark.slow  # spawning two workers that import jax and MuJoCo takes ~15 s on a busy machine

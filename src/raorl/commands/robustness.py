@@ -20,3 +20,6 @@ class RobustnessArgs(RobustnessGrid):
     """Directory for results (JSON, CSV) and plots; a rerun computes only missing points."""
     workers: int = 1
     """Parallel worker processes."""
+    redo: bool = False
+    """Compute this sweep's points again even where `out` has them (results the evaluation code has since
+    changed); the directory's other points stay."""

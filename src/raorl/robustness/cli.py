@@ -22,7 +22,7 @@ def run_robustness_cli(args: RobustnessArgs) -> Iterator[str]:
     """
     agents = [agent for run_dir in args.runs for agent in load_agents(run_dir)]
     records = evaluate_robustness(agents, **args.evaluate_kwargs(), out_dir=args.out, workers=args.workers,
-                                  loader=load_agent)
+                                  loader=load_agent, redo=args.redo)
     out = Path(args.out)
     for run_records in group_by(records, lambda r: r.run_dir).values():
         n_seeds = len({r.seed for r in run_records})

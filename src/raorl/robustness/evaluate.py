@@ -16,7 +16,15 @@ from raorl.evaluation import normalized_score, run_episodes
 from raorl.robustness.agents import Agent, AgentLoader
 from raorl.robustness.attacks import ObservationAttack
 from raorl.robustness.dynamics import make_perturbed_env
-from raorl.robustness.records import POINTS_FILE, Condition, RobustnessRecord, append_point, read_points, write_results
+from raorl.robustness.records import (
+    POINTS_FILE,
+    Condition,
+    RobustnessRecord,
+    append_point,
+    read_points,
+    write_points,
+    write_results,
+)
 from raorl.robustness_grid import DEFAULT_ATTACK_STEPS, RobustnessGrid
 
 
@@ -99,6 +107,7 @@ def evaluate_robustness(
     loader: AgentLoader | None = None,
     max_episode_steps: int | None = None,
     progress: bool = True,
+    redo: bool = False,
 ) -> list[RobustnessRecord]:
     """Evaluate every agent at every point of one sweep; resumable, results in ``out_dir``.
 
@@ -107,8 +116,10 @@ def evaluate_robustness(
     points already there (same run_dir, seed, condition, episodes, seed, max_episode_steps) are
     not recomputed. At the end ``results.json`` and ``results.csv`` are rewritten with every point
     in the directory (so several sweeps may share one directory). ``workers > 1`` evaluates points
-    in spawned processes, which rebuild each agent with ``loader(run_dir, seed)``. Returns the
-    records of this sweep in the order agents x conditions.
+    in spawned processes, which rebuild each agent with ``loader(run_dir, seed)``. ``redo`` first
+    removes this sweep's points from ``points.jsonl`` (the directory's other points stay) and computes
+    them again: for results the evaluation code has since changed. Returns the records of this sweep
+    in the order agents x conditions.
     """
     conditions = robustness_conditions(attack, eps, dynamics, ratios, attack_order, attack_steps)
     if not agents:
@@ -121,15 +132,13 @@ def evaluate_robustness(
     out_dir.mkdir(parents=True, exist_ok=True)
     points_path = out_dir / POINTS_FILE
     done = {r.key: r for r in read_points(points_path, repair=True)}
-
-    todo: list[tuple[Agent, Condition]] = []
-    keys: list[tuple[Any, ...]] = []
-    for agent in agents:
-        for condition in conditions:
-            key = (_relative(agent.run_dir, out_dir), int(agent.seed), condition, episodes, seed, max_episode_steps)
-            keys.append(key)
-            if key not in done:
-                todo.append((agent, condition))
+    pairs = [(agent, condition) for agent in agents for condition in conditions]
+    keys = [(_relative(a.run_dir, out_dir), int(a.seed), c, episodes, seed, max_episode_steps) for a, c in pairs]
+    if redo and any(k in done for k in keys):
+        for k in keys:
+            done.pop(k, None)
+        write_points(points_path, list(done.values()))
+    todo = [pair for pair, key in zip(pairs, keys) if key not in done]
 
     with tqdm(total=len(keys), initial=len(keys) - len(todo), desc="robustness", disable=not progress) as bar:
         for record in _run_points(todo, episodes, seed, max_episode_steps, workers, loader, out_dir):

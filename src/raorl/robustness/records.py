@@ -159,11 +159,20 @@ class RobustnessRecord:
             raise ResultsError(str(err)) from None
 
 
+def _line(record: RobustnessRecord) -> str:
+    return json.dumps(record.to_row()) + "\n"
+
+
 def append_point(path: Path, record: RobustnessRecord) -> None:
     with open(path, "a", encoding="utf-8") as f:
-        f.write(json.dumps(record.to_row()) + "\n")
+        f.write(_line(record))
         f.flush()
         os.fsync(f.fileno())
+
+
+def write_points(path: Path, records: Sequence[RobustnessRecord]) -> None:
+    """Replace a points.jsonl with ``records``, atomically: an interruption leaves the old file or the new one."""
+    atomic_write_bytes(path, "".join(map(_line, records)).encode())
 
 
 def read_points(path: Path, repair: bool = False) -> list[RobustnessRecord]:
