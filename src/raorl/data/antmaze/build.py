@@ -28,7 +28,6 @@ rows, so the data do not depend on how many episodes run beside each other.
 
 from __future__ import annotations
 
-import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -41,9 +40,16 @@ from tqdm import tqdm
 from raorl.data.antmaze.planner import waypoint
 from raorl.data.antmaze.summary import coverage, relabel, success_rate
 from raorl.data.behaviour import default_asset_dir
-from raorl.data.build.manifest import Checkpoint, goal_reaching_checkpoint, load_checkpoint, load_manifest
+from raorl.data.build.manifest import (
+    FULL_STEPS,
+    SMALL_DIVISOR,
+    Checkpoint,
+    goal_reaching_checkpoint,
+    load_checkpoint,
+    load_manifest,
+)
 from raorl.data.build.minari_writer import episode_summary, refuse_existing, write_minari
-from raorl.data.build.rollout import MAX_LANES, Episode, sample_actions
+from raorl.data.build.rollout import MAX_LANES, Episode, sample_actions, stream_tag
 from raorl.data.minari_io import minari_root
 from raorl.data.registry import ANTMAZE_LEVELS, SMALL_SUFFIX, antmaze_env_id, antmaze_maze
 from raorl.data.spec import parse_local_id
@@ -51,10 +57,6 @@ from raorl.envs.antmaze import AntMaze
 from raorl.envs.goal_ant import goal_input
 from raorl.envs.maze import MAZES, Cell, Frame, Maze
 
-FULL_STEPS = 1_000_000
-"""Steps of one dataset (D4RL's ``--num_samples``)."""
-SMALL_DIVISOR = 10
-"""The ``-small`` variants collect FULL_STEPS / SMALL_DIVISOR steps."""
 EPISODE_STEPS = 1000
 """Steps of one episode (D4RL's ``--max_episode_steps``)."""
 ACTION_NOISE = 0.2
@@ -87,17 +89,12 @@ def episode_task(maze: Maze, kind: str, rng: np.random.Generator) -> EpisodeTask
     return EpisodeTask(starts[int(rng.integers(len(starts)))], goal, spread_start=True)
 
 
-def _stream(seed: int, level: str) -> int:
-    # crc32 is stable across processes (unlike hash()); fold_in takes a 32-bit integer
-    return zlib.crc32(f"antmaze/{level}/{seed}".encode()) & 0x7FFFFFFF
-
-
 def collect(level: str, params: Any, act_dim: int, hidden_dims: tuple[int, ...], steps: int, seed: int,
             bar: tqdm | None = None) -> tuple[list[Episode], list[EpisodeTask], list[bool]]:
     """``steps`` transitions of ``level`` in episodes of EPISODE_STEPS (the last one cut to fit):
     the episodes, their tasks, and whether each reached its commanded goal."""
     maze = MAZES[antmaze_maze(level)]
-    tag = _stream(seed, level)
+    tag = stream_tag(f"antmaze/{level}/{seed}")
     key = jax.random.PRNGKey(tag)
     params = jax.tree_util.tree_map(jnp.asarray, params)
     lengths = [min(EPISODE_STEPS, steps - start) for start in range(0, steps, EPISODE_STEPS)]

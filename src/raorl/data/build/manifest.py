@@ -14,7 +14,7 @@ from raorl.data.registry import LEVELS
 from raorl.validation import READS, AtLeastOne, NonEmpty, parse
 
 FULL_STEPS = 1_000_000
-"""Step budget of one single-policy dataset (D4RL's ``--num_data=1000000``)."""
+"""Step budget of one single-policy dataset, MuJoCo or AntMaze (D4RL's ``--num_data`` / ``--num_samples``)."""
 SMALL_DIVISOR = 10
 """The ``-small`` variants divide every step budget by this."""
 

@@ -55,7 +55,8 @@ def sample_actions(
     return jax.vmap(act, in_axes=(None, 0, 0))(params, obs, keys)
 
 
-def _stream_tag(label: str) -> int:
+def stream_tag(label: str) -> int:
+    """The 31-bit integer that names random stream ``label`` (for ``jax.random.fold_in`` and seed sequences)."""
     # fold_in takes a 32-bit integer; crc32 is stable across processes (unlike hash())
     return zlib.crc32(label.encode()) & 0x7FFFFFFF
 
@@ -74,7 +75,7 @@ def rollout(
     stopped as soon as it surely reaches past the budget: the episodes before it have at least
     their current lengths, so its start is at least their sum.
     """
-    tag = _stream_tag(label)
+    tag = stream_tag(label)
     stream_key = jax.random.fold_in(jax.random.PRNGKey(seed), tag)
     params = jax.tree_util.tree_map(jnp.asarray, params)
     envs = [make_env(env_id) for _ in range(min(MAX_LANES, math.ceil(steps / 1000)))]
