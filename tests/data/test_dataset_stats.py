@@ -17,6 +17,7 @@ from raorl.data.dataset import next_actions_within
 
 
 def make_dataset(obs: np.ndarray, next_obs: np.ndarray, rewards: np.ndarray, ends: list[int],
+                 has_successor: np.ndarray | None = None, last_episode_cut: bool = False,
                  **kw: float) -> TransitionDataset:
     n = len(rewards)
     actions = np.zeros((n, 1), dtype=np.float32)
@@ -28,6 +29,7 @@ def make_dataset(obs: np.ndarray, next_obs: np.ndarray, rewards: np.ndarray, end
         next_actions=next_actions_within(actions, ends_arr), terminals=terminals, timeouts=np.zeros(n),
         episode_starts=np.concatenate([[0], ends_arr[:-1]]), episode_ends=ends_arr,
         env_id=None, ref_min_score=kw.get("ref_min"), ref_max_score=kw.get("ref_max"), name="hand", source="memory",
+        has_successor=has_successor, last_episode_cut=last_episode_cut,
     )
 
 
@@ -76,9 +78,56 @@ def test_stats_of_a_loaded_file(write_d4rl, raw_d4rl) -> None:
     obs = raw_d4rl["observations"][kept]
     np.testing.assert_allclose(ds.stats.obs_mean, obs.mean(0), rtol=1e-6)
     np.testing.assert_allclose(ds.stats.state_diff, np.ones(11))  # row-coded: s' - s = 1 everywhere
-    # Returns of the kept transitions: rows 0-4, 5-7, 9-10 times 10.
-    assert (ds.stats.return_min, ds.stats.return_max) == (100.0, 190.0)
+    # Returns of the kept transitions: rows 0-4, 5-7, 9-10 times 10. The last episode, cut by the end
+    # of the file, counts in the mean but not in the range (CORL's return_reward_range).
+    assert ds.last_episode_cut
+    assert (ds.stats.return_min, ds.stats.return_max) == (100.0, 180.0)
     assert ds.stats.return_mean == pytest.approx((100 + 180 + 190) / 3)
+
+
+def test_return_range_leaves_out_a_cut_last_episode() -> None:
+    obs = np.zeros((4, 1))
+    rewards = np.array([1.0, 2.0, 4.0, 10.0])  # episodes: 3, 4, 10 (the last one cut)
+    s = make_dataset(obs, obs, rewards, [2, 3, 4], last_episode_cut=True).stats
+    assert (s.return_min, s.return_max) == (3.0, 4.0)
+    assert s.return_mean == pytest.approx(17 / 3) and s.n_episodes == 3
+    whole = make_dataset(obs, obs, rewards, [2, 3, 4]).stats
+    assert (whole.return_min, whole.return_max) == (3.0, 10.0)
+    # a dataset that is one cut episode has no other return to offer
+    only = make_dataset(obs, obs, rewards, [4], last_episode_cut=True).stats
+    assert (only.return_min, only.return_max) == (17.0, 17.0)
+
+
+def test_state_diff_skips_rows_without_a_successor() -> None:
+    obs = np.array([[0.0], [1.0], [50.0]])
+    next_obs = np.array([[1.0], [50.0], [53.0]])  # row 1's "successor" is the next episode's reset
+    ds = make_dataset(obs, next_obs, np.ones(3), [2, 3], has_successor=np.array([True, False, True]))
+    np.testing.assert_array_equal(ds.stats.state_diff, [2.0])  # |1 - 0| and |53 - 50|
+    none = make_dataset(obs, next_obs, np.ones(3), [2, 3], has_successor=np.zeros(3, dtype=bool))
+    with pytest.raises(DatasetError, match="^memory: field 'next_observations': no transition has a real successor"):
+        none.stats
+
+
+def test_d4rl_state_diff_leaves_out_the_reset_after_a_terminal(write_d4rl, raw_d4rl) -> None:
+    obs = raw_d4rl["observations"].copy()
+    obs[5:] += 100.0  # episode 2 starts far from where episode 1 ended at its terminal row 4
+    ds = load(write_d4rl(observations=obs))
+    np.testing.assert_array_equal(ds.has_successor, [1, 1, 1, 1, 0, 1, 1, 1, 1, 1])
+    # kept rows 0-3, 5-7, 9-10 each move by exactly 1; row 4's jump of 101 to the reset is no step
+    np.testing.assert_allclose(ds.stats.state_diff, np.ones(11))
+    # with next_observations in the file every row's successor is real
+    assert load(write_d4rl("given.hdf5", observations=obs, next_observations=obs + 1.0)).has_successor is None
+
+
+def test_minari_cache_key_follows_metadata_json(minari_dataset: Path, isolated_roots: Path) -> None:
+    load(minari_dataset).stats
+    entries = isolated_roots / "cache" / "stats"
+    assert len(list(entries.glob("*.json"))) == 1
+    meta = minari_dataset / "data" / "metadata.json"
+    data = json.loads(meta.read_text())
+    meta.write_text(json.dumps({**data, "dataset_id": "raorl/walker2d/unit-v0"}))  # another id, other conventions
+    load(minari_dataset).stats
+    assert len(list(entries.glob("*.json"))) == 2
 
 
 def test_stats_are_computed_once_per_object(write_d4rl, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -108,11 +157,11 @@ def test_second_load_reads_the_disk_cache(write_d4rl, isolated_roots: Path, monk
 
 def test_changed_file_invalidates_the_cache(write_d4rl, raw_d4rl) -> None:
     path = write_d4rl()
-    assert load(path).stats.return_max == 190.0
+    assert load(path).stats.return_max == 180.0
     write_d4rl(rewards=raw_d4rl["rewards"] * 2)
     st_ = path.stat()
     os.utime(path, ns=(st_.st_atime_ns, st_.st_mtime_ns + 10**9))  # same size: only the mtime tells
-    assert load(path).stats.return_max == 380.0
+    assert load(path).stats.return_max == 360.0
 
 
 def test_damaged_cache_entry_is_recomputed(write_d4rl, isolated_roots: Path) -> None:
@@ -154,9 +203,9 @@ def test_describe(write_d4rl) -> None:
     assert "transitions   10 in 3 episodes (1 terminal, 2 time-limited)" in text
     assert "obs / action  11 / 3" in text
     assert "environment   Hopper-v5" in text
-    assert "return        min 100.0  mean 156.7  max 190.0" in text
-    # Normalised: 100 * (190 + 20.272305) / 3254.572305 = 6.46.
-    assert "max 6.5" in text.splitlines()[6]
+    assert "return        min 100.0  mean 156.7  max 180.0" in text  # the cut last episode (190) left out
+    # Normalised: 100 * (180 + 20.272305) / 3254.572305 = 6.15.
+    assert "max 6.2" in text.splitlines()[6]
     assert "state diff    mean 1  min 1  max 1" in text
     assert text.rstrip().endswith("1., 1., 1.]")
 

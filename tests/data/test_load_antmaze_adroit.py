@@ -63,6 +63,27 @@ def test_d4rl_antmaze_file(write_d4rl, raw_d4rl) -> None:
     assert ds.normalized_score(1.0) == pytest.approx(100.0)
 
 
+@pytest.mark.parametrize("given_next", [False, True])
+def test_d4rl_antmaze_terminals_near_the_goal_do_not_end_the_episode(write_d4rl, given_next: bool) -> None:
+    arrays = antmaze_arrays()
+    terminals = np.zeros(ROWS, dtype=bool)
+    terminals[2:5] = True  # the ant lingers at the goal for three steps; its trajectory runs on to row 8
+    extra = {"next_observations": arrays["observations"] + 0.5} if given_next else {}
+    ds = load(write_d4rl("antmaze-umaze-v2.hdf5", **arrays, terminals=terminals, **extra))
+    obs, actions = arrays["observations"].astype(np.float32), arrays["actions"]
+    # episodes end at the timeout row 8 (dropped without next_observations) and at the end of the file
+    last = 8 if given_next else 7
+    np.testing.assert_array_equal(ds.episode_ends, [last + 1, ds.rewards.size])
+    assert ds.stats.n_episodes == 2
+    np.testing.assert_array_equal(ds.terminals[:last + 1], terminals[:last + 1])  # still the bootstrap mask
+    np.testing.assert_array_equal(ds.timeouts[:last + 1], np.arange(last + 1) == last)
+    # inside the cluster the trajectory goes on: the real next state and the action taken there
+    np.testing.assert_array_equal(ds.next_actions[2:5], actions[3:6])
+    if not given_next:
+        np.testing.assert_array_equal(ds.next_observations[2:5], obs[3:6])
+        assert ds.has_successor.all()
+
+
 def test_d4rl_antmaze_file_under_d4rls_own_name(write_d4rl, isolated_roots: Path) -> None:
     own = D4RL_URLS["antmaze-medium-play-v2"].rsplit("/", 1)[1]
     write_d4rl(f"d4rl/{own}", **antmaze_arrays())
@@ -258,6 +279,19 @@ def test_data_info_shows_success_and_coverage(minari_copy, capsys: pytest.Captur
     assert line.startswith(f"success       {100 * rate:.1f}% of episodes reach the evaluation goal")
     assert f"visit {100 * covered:.0f}% of the umaze maze's free cells" in line
     assert not any(ln.startswith("success") for ln in describe(load(PEN_ID)).splitlines())
+
+
+def test_minari_antmaze_copied_elsewhere_keeps_its_family_and_conventions(minari_templates: Path,
+                                                                          tmp_path: Path) -> None:
+    from raorl.train import TrainConfig, algo_config
+
+    folder = tmp_path / "copies" / "my-maze-data"  # a path that names neither AntMaze nor a maze
+    shutil.copytree(minari_templates / ANTMAZE_ID, folder)
+    ds = load(folder)
+    assert ds.name == str(folder) and ds.spec.family == "antmaze" and ds.spec.level == "umaze"
+    acfg = algo_config(TrainConfig(dataset=str(folder), algo="rebrac", steps=10), ds.spec)
+    assert (acfg.reward_scale, acfg.reward_bias) == (100.0, 0.0)  # CORL's AntMaze rewards x 100
+    assert ds.data_level == pytest.approx(100 * success_rate(ds.rewards, ds.episode_starts))
 
 
 def test_data_level_is_the_success_rate_for_antmaze_and_the_normalised_return_otherwise(minari_copy) -> None:

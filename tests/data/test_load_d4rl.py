@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from raorl.data import DatasetError, load
-from raorl.data.d4rl import d4rl_file_names, read_d4rl
+from raorl.data.d4rl import d4rl_file_names, local_d4rl_names, read_d4rl
 from raorl.data.registry import REF_SCORES
 
 
@@ -49,9 +49,33 @@ def test_transitions_follow_qlearning_dataset(write_d4rl, raw_d4rl) -> None:
 def test_next_actions_stay_inside_episodes(write_d4rl, raw_d4rl) -> None:
     ds = load(write_d4rl())
     actions = raw_d4rl["actions"]
-    # Inside an episode: the next kept row's action; at the last transition: its own action.
-    expected_rows = np.array([1, 2, 3, 4, 4, 6, 7, 7, 10, 10])
+    # Inside an episode: the next row's action. Row 7's next state is the dropped timeout row 8 and
+    # row 10's the dropped last row 11: their actions are in the file. Only the terminal row 4 has none.
+    expected_rows = np.array([1, 2, 3, 4, 4, 6, 7, 8, 10, 11])
     np.testing.assert_array_equal(ds.next_actions, actions[expected_rows])
+
+
+def test_next_action_of_the_row_before_a_dropped_timeout_row(write_d4rl, raw_d4rl) -> None:
+    ds = load(write_d4rl())
+    # kept row 7 is transition 7; its successor is the timeout row 8, dropped for having no successor itself
+    np.testing.assert_array_equal(ds.next_observations[7], raw_d4rl["observations"][8].astype(np.float32))
+    np.testing.assert_array_equal(ds.next_actions[7], raw_d4rl["actions"][8])
+    # with next_observations the timeout row is kept and is the episode's own last transition
+    given = load(write_d4rl("given.hdf5", next_observations=raw_d4rl["observations"] + 0.5))
+    np.testing.assert_array_equal(given.next_actions[7], raw_d4rl["actions"][8])
+    np.testing.assert_array_equal(given.next_actions[8], raw_d4rl["actions"][8])
+
+
+def test_last_episode_cut_by_the_file_end_or_an_early_timeout(write_d4rl, raw_d4rl) -> None:
+    assert load(write_d4rl()).last_episode_cut  # rows 9-11 have no end flag
+    timeouts = raw_d4rl["timeouts"].copy()
+    timeouts[11] = True  # 3 steps, far below Hopper-v5's 1000-step limit: a budget ran out
+    assert load(write_d4rl("hopper-early.hdf5", timeouts=timeouts)).last_episode_cut
+    terminals = raw_d4rl["terminals"].copy()
+    terminals[11] = True
+    assert not load(write_d4rl("hopper-ended.hdf5", terminals=terminals)).last_episode_cut
+    # without a known time limit a timeout is taken at its word
+    assert not load(write_d4rl("mystery.hdf5", timeouts=timeouts)).last_episode_cut
 
 
 def test_next_observations_key_keeps_every_row(write_d4rl, raw_d4rl) -> None:
@@ -98,6 +122,21 @@ def test_d4rl_file_names() -> None:
     assert d4rl_file_names("hopper-medium-replay-v2") == [
         "hopper_medium_replay-v2.hdf5", "hopper-medium-replay-v2.hdf5"]
     assert d4rl_file_names("custom") == ["custom.hdf5"]
+    assert d4rl_file_names("hopper-medium-v0") == ["hopper_medium-v0.hdf5", "hopper_medium.hdf5",
+                                                   "hopper-medium-v0.hdf5"]
+
+
+@pytest.mark.parametrize(("file_name", "dataset_id"), [
+    ("hopper_medium.hdf5", "hopper-medium-v0"),  # D4RL v0's own, unversioned name
+    ("hopper_medium_replay.hdf5", "hopper-medium-replay-v0"),
+    ("hopper_medium-v2.hdf5", "hopper-medium-v2"),
+    ("my-data.hdf5", "my-data"),
+    ("my_data.hdf5", "my_data"),
+])
+def test_every_listed_d4rl_name_loads(file_name: str, dataset_id: str, write_d4rl) -> None:
+    path = write_d4rl(f"d4rl/{file_name}")
+    assert local_d4rl_names() == [dataset_id]
+    assert load(dataset_id).source == str(path)
 
 
 @pytest.mark.parametrize("file_name", ["hopper_medium_replay-v2.hdf5", "hopper-medium-replay-v2.hdf5"])

@@ -113,6 +113,13 @@ def test_flags_must_be_zero_or_one(write_d4rl) -> None:
         load(path)
 
 
+@pytest.mark.parametrize("key", ["rewards", "terminals", "timeouts"])
+def test_per_row_columns_of_two_values(write_d4rl, raw_d4rl, key: str) -> None:
+    path = write_d4rl(**{key: np.stack([raw_d4rl[key], raw_d4rl[key]], axis=1)})
+    with raises(path, key, r"shape \(12, 2\), expected one value per row"):
+        load(path)
+
+
 def test_nothing_left_after_dropping_timeouts(write_d4rl) -> None:
     path = write_d4rl(timeouts=np.ones(12, dtype=bool))
     with raises(path, "timeouts", "no transitions left"):
@@ -186,6 +193,29 @@ def test_broken_metadata_json(minari_dataset: Path) -> None:
 def test_episode_count_differs_from_metadata(minari_dataset: Path) -> None:
     meta = edit_metadata(minari_dataset, total_episodes=6)
     with raises(meta, "total_episodes", "says 6", "holds 5"):
+        load(minari_dataset)
+
+
+def test_step_count_differs_from_metadata(minari_dataset: Path) -> None:
+    meta = edit_metadata(minari_dataset, total_steps=112)
+    with raises(meta, "total_steps", "says 112", "holds 111 steps"):
+        load(minari_dataset)
+
+
+@pytest.mark.parametrize("seed", ["abc", 1.5, np.float64(2.0)])
+def test_episode_seed_that_is_not_an_integer(minari_dataset: Path, seed) -> None:
+    main = minari_dataset / "data" / "main_data.hdf5"
+    with h5py.File(main, "a") as f:
+        f["episode_3"].attrs["seed"] = seed
+    with raises(main, "episode_3/seed", "expected an integer or None"):
+        load(minari_dataset)
+
+
+def test_metadata_time_limit_that_is_not_a_count(minari_dataset: Path) -> None:
+    meta = minari_dataset / "data" / "metadata.json"
+    spec = json.loads(json.loads(meta.read_text())["env_spec"])
+    edit_metadata(minari_dataset, env_spec=json.dumps({**spec, "max_episode_steps": "long"}))
+    with raises(meta, "env_spec", "max_episode_steps is 'long'"):
         load(minari_dataset)
 
 
@@ -281,6 +311,8 @@ def valid_fields(n: int = 4) -> dict:
     ({"rewards": np.array([0.0, np.nan, 0.0, 0.0])}, "rewards"),
     ({"timeouts": np.array([0.0, 2.0, 0.0, 0.0])}, "timeouts"),
     ({"actions": np.array([["a"], ["b"], ["c"], ["d"]])}, "actions"),
+    ({"has_successor": np.ones(3, dtype=bool)}, "has_successor"),
+    ({"has_successor": np.ones(4)}, "has_successor"),
 ])
 def test_constructor_validates(change: dict, field: str) -> None:
     with raises("memory", field):

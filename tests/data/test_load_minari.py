@@ -75,6 +75,35 @@ def test_episode_without_any_flag_counts_as_cut_short(minari_dataset: Path, mina
     assert ds.timeouts[-1] == 1 and ds.terminals[-1] == 0
 
 
+def test_terminal_rows_keep_their_real_successor_in_the_state_difference(minari_dataset: Path,
+                                                                           minari_id: str) -> None:
+    ds = load(minari_id)
+    assert ds.has_successor is None and ds.terminals.sum() == 2  # Minari stores T + 1 states per episode
+    diff = np.abs(ds.next_observations.astype(np.float64) - ds.observations.astype(np.float64)).mean(axis=0)
+    np.testing.assert_array_equal(ds.stats.state_diff, diff.astype(np.float32))
+
+
+def test_return_range_leaves_out_the_unfinished_last_episode(minari_dataset: Path, minari_id: str) -> None:
+    ds = load(minari_id)
+    returns = np.add.reduceat(ds.rewards.astype(np.float64), ds.episode_starts)
+    # the 5-step last episode is flagged truncated (Minari closes it so), but the time limit is 30 steps
+    assert ds.episode_ends[-1] - ds.episode_starts[-1] == 5 and ds.last_episode_cut
+    assert returns[-1] < returns[:-1].min()  # so leaving it out moves return_min
+    assert (ds.stats.return_min, ds.stats.return_max) == (returns[:-1].min(), returns[:-1].max())
+    assert ds.stats.return_mean == pytest.approx(returns.mean())
+    with h5py.File(minari_dataset / "data" / "main_data.hdf5", "a") as f:
+        f["episode_4/terminations"][-1], f["episode_4/truncations"][-1] = True, False
+    assert not load(minari_id).last_episode_cut
+
+
+def test_folder_copied_elsewhere_keeps_the_id_in_its_metadata(minari_dataset: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "copies" / "some-folder"
+    shutil.copytree(minari_dataset, folder)
+    ds = load(folder)
+    assert ds.name == str(folder) and ds.dataset_id == "raorl/hopper/unit-v0"
+    assert (ds.spec.source, ds.spec.family) == ("minari", "hopper")
+
+
 @pytest.mark.parametrize("which", ["dataset", "data"])
 def test_load_by_folder(minari_dataset: Path, which: str) -> None:
     folder = minari_dataset if which == "dataset" else minari_dataset / "data"

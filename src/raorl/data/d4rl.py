@@ -2,26 +2,36 @@
 
 File layout: flat arrays ``observations (N, d)``, ``actions (N, a)``, ``rewards (N,)``,
 ``terminals (N,)``, ``timeouts (N,)`` and optionally ``next_observations (N, d)``; anything else
-(``infos/*``, ``metadata/*``) is ignored. An episode ends at a row whose terminal or timeout flag is set.
+(``infos/*``, ``metadata/*``) is ignored. An episode ends at a row whose terminal or timeout flag is
+set, except in AntMaze files: they set ``terminals`` at every step the ant spends near the goal
+while its trajectory runs on, so their episodes end at timeouts only and ``terminals`` is just the
+bootstrap mask (as in the Minari copies of the same data).
 
 Transition convention:
 
-* Without ``next_observations`` (the D4RL v2 MuJoCo files) we do exactly what
+* With ``next_observations`` (D4RL's v2 MuJoCo files have it: their keys are ``actions``,
+  ``infos/*``, ``metadata/*``, ``next_observations``, ``observations``, ``rewards``, ``terminals``,
+  ``timeouts``) every row is a complete transition and is kept, timeout rows included: the successor
+  is known, so there is no reason to drop it. ``d4rl.qlearning_dataset`` ignores this key and drops
+  the timeout rows and the file's last row, so CORL and other code built on it count one transition
+  fewer per time-limited episode (and one for the last row) than this reader does on the same file.
+* Without ``next_observations`` (D4RL's v0 MuJoCo files, for example) we do what
   ``d4rl.qlearning_dataset(env)`` does with its default ``terminate_on_end=False``: the next state
   of row ``i`` is row ``i + 1``; a row flagged as a timeout has no successor in the file and is
-  dropped, and so is the file's last row. Terminal rows are kept (their next state, the following
-  episode's first row, is masked by the terminal flag in every Bellman target). Results are
-  therefore comparable with CORL and other code built on ``qlearning_dataset``.
-* With ``next_observations`` every row is a complete transition and is kept, timeouts included:
-  the successor is known, so there is no reason to drop it (``qlearning_dataset`` ignores this key).
+  dropped, and so is the file's last row. Terminal rows are kept; outside AntMaze their next state
+  is the following episode's first row, which the terminal flag masks in every Bellman target and
+  ``has_successor`` keeps out of the state difference. The next action of a row is row ``i + 1``'s
+  action wherever row ``i + 1`` continues the trajectory, a dropped timeout row or last row included.
 
 The last kept transition of an episode that did not end in a terminal state gets ``timeouts = 1``
 (time limit, or the data simply stopping); where a row is flagged both terminal and timeout, the
-terminal wins.
+terminal wins. The file's last episode counts as cut short (``last_episode_cut``) when its last row
+has no end flag, or a timeout before the task's time limit.
 
 Names: ``hopper-medium-replay-v2`` is looked up as ``hopper_medium_replay-v2.hdf5`` (D4RL's own
 file name, the last part of its download URL) and then as ``hopper-medium-replay-v2.hdf5``, in
-``$D4RL_DATASET_DIR`` (which D4RL itself honours) or ``~/.d4rl/datasets``. AntMaze and Adroit ids
+``$D4RL_DATASET_DIR`` (which D4RL itself honours) or ``~/.d4rl/datasets``; a v0 id such as
+``hopper-medium-v0`` also as ``hopper_medium.hdf5``, D4RL v0's unversioned file name. AntMaze and Adroit ids
 are looked up under the last part of their download address first (``registry.D4RL_URLS``:
 ``antmaze-umaze-v2`` is ``Ant_maze_u-maze_noisy_multistart_False_multigoal_False_sparse_fixed.hdf5``).
 
@@ -47,6 +57,7 @@ import numpy as np
 from raorl.data.dataset import (
     DatasetError,
     TransitionDataset,
+    episode_cut,
     fail,
     first_bad_row,
     lookup,
@@ -54,8 +65,10 @@ from raorl.data.dataset import (
     open_hdf5,
     read_array,
     source_key,
+    time_limit,
 )
 from raorl.data.registry import D4RL_FILE_IDS, D4RL_URLS, REF_SCORES
+from raorl.data.spec import family_of
 from raorl.data.spec import parse as parse_spec
 
 REQUIRED_KEYS = ("observations", "actions", "rewards", "terminals", "timeouts")
@@ -68,12 +81,14 @@ def d4rl_dir() -> Path:
 
 def d4rl_file_names(name: str) -> list[str]:
     """Candidate file names for a D4RL id: D4RL's own (the last part of its address, or
-    'hopper_medium-v2.hdf5' for the MuJoCo ids), then '<name>.hdf5'."""
+    'hopper_medium-v2.hdf5' for the MuJoCo ids, 'hopper_medium.hdf5' for v0's), then '<name>.hdf5'."""
     if name in D4RL_URLS:
         own = [D4RL_URLS[name].rsplit("/", 1)[1]]
     else:
         match = re.fullmatch(r"(.+)-(v\d+)", name)
         own = [f"{match[1].replace('-', '_')}-{match[2]}.hdf5"] if match else []
+        if match and match[2] == "v0":
+            own.append(f"{match[1].replace('-', '_')}.hdf5")
     return list(dict.fromkeys([*own, f"{name}.hdf5"]))
 
 
@@ -82,12 +97,25 @@ def find_d4rl_file(name: str) -> Path | None:
     return next((p for n in d4rl_file_names(name) if (p := d4rl_dir() / n).is_file()), None)
 
 
+def local_d4rl_id(file_name: str) -> str:
+    """The id :func:`find_d4rl_file` finds a file of :func:`d4rl_dir` by: 'hopper_medium-v2.hdf5' ->
+    'hopper-medium-v2', D4RL v0's 'hopper_medium.hdf5' -> 'hopper-medium-v0', any other 'x.hdf5' -> 'x'
+    (with '_' read as '-' where that finds the same file)."""
+    if file_name in D4RL_FILE_IDS:
+        return D4RL_FILE_IDS[file_name]
+    stem = file_name.removesuffix(".hdf5")
+    dashed = stem.replace("_", "-")
+    # D4RL v0's MuJoCo files carry no version; an id only counts if loading it looks up this very file
+    candidates = [dashed, *([f"{dashed}-v0"] if family_of(dashed) else []), stem]
+    return next(i for i in candidates if file_name in d4rl_file_names(i))
+
+
 def local_d4rl_names() -> list[str]:
-    """D4RL ids of the files present in :func:`d4rl_dir` ('hopper_medium-v2.hdf5' -> 'hopper-medium-v2')."""
+    """D4RL ids of the files present in :func:`d4rl_dir`, each one that load() finds (:func:`local_d4rl_id`)."""
     root = d4rl_dir()
     if not root.is_dir():
         return []
-    return sorted(D4RL_FILE_IDS.get(p.name, p.stem.replace("_", "-")) for p in root.glob("*.hdf5"))
+    return sorted({local_d4rl_id(p.name) for p in root.glob("*.hdf5")})
 
 
 def _flags(raw: np.ndarray, key: str, source: Path) -> np.ndarray:
@@ -107,6 +135,8 @@ def _read_raw(path: Path, antmaze: bool) -> dict[str, np.ndarray]:
         # D4RL's own get_dataset accepts (N, 1) columns for these.
         if raw[key].ndim == 2 and raw[key].shape[1] == 1:
             raw[key] = raw[key][:, 0]
+        if raw[key].ndim > 1:
+            raise fail(path, key, f"shape {raw[key].shape}, expected one value per row: (N,) or (N, 1)")
     n = raw["observations"].shape[0] if raw["observations"].ndim else 0
     if n == 0:
         shape = raw["observations"].shape
@@ -129,12 +159,16 @@ def read_d4rl(path: str | Path, name: str | None = None) -> TransitionDataset:
     key = source_key(path)
     label = name if name is not None else str(path)
     spec = parse_spec(label)
-    raw = _read_raw(path, antmaze=spec.family == "antmaze")
-    obs = raw["observations"]
+    antmaze = spec.family == "antmaze"
+    raw = _read_raw(path, antmaze=antmaze)
+    obs, all_actions = raw["observations"], raw["actions"]
     terminal = _flags(raw["terminals"], "terminals", path)
     timeout = _flags(raw["timeouts"], "timeouts", path)
     n = obs.shape[0]
-    if "next_observations" in raw:
+    # AntMaze's terminals mark steps near the goal inside a running trajectory (module docstring).
+    ends_here = timeout if antmaze else terminal | timeout
+    given_next = "next_observations" in raw
+    if given_next:
         keep = np.ones(n, dtype=bool)
     else:
         keep = ~timeout
@@ -142,21 +176,31 @@ def read_d4rl(path: str | Path, name: str | None = None) -> TransitionDataset:
     idx = np.flatnonzero(keep)
     if idx.size == 0:
         raise fail(path, "timeouts", "no transitions left after dropping the rows without a successor")
-    # Episode number of every raw row: it changes after each terminal or timeout row.
-    episode = np.concatenate([[0], np.cumsum(terminal | timeout)[:-1]])[idx]
+    # Episode number of every raw row: it changes after each row that ends an episode.
+    episode = np.concatenate([[0], np.cumsum(ends_here)[:-1]])[idx]
     ends = np.append(np.flatnonzero(np.diff(episode)) + 1, idx.size).astype(np.int64)
-    next_obs = raw["next_observations"][idx] if "next_observations" in raw else obs[idx + 1]
-    actions = raw["actions"][idx]
+    actions = all_actions[idx]
+    if given_next:
+        next_obs, next_actions, has_successor = raw["next_observations"], next_actions_within(actions, ends), None
+    else:
+        # Row i + 1 follows row i unless an episode ends at i (of those rows only terminals are kept);
+        # it is in the file even where it was dropped as a timeout row or as the last row.
+        has_successor = ~ends_here[idx]
+        next_obs = obs[idx + 1]
+        row_mask = has_successor.reshape(-1, *[1] * (actions.ndim - 1))  # a malformed 1-D actions must not broadcast
+        next_actions = np.where(row_mask, all_actions[idx + 1], actions)
     terminals = terminal[idx]
     timeouts = np.zeros(idx.size, dtype=bool)
     timeouts[ends - 1] = ~terminals[ends - 1]
+    earlier_ends = np.flatnonzero(ends_here[:-1])
+    last_length = n - (int(earlier_ends[-1]) + 1 if earlier_ends.size else 0)
     ref = REF_SCORES.get(spec.family) if spec.family else None
     return TransitionDataset(
         observations=obs[idx],
         actions=actions,
         rewards=raw["rewards"][idx],
         next_observations=next_obs,
-        next_actions=next_actions_within(actions, ends),
+        next_actions=next_actions,
         terminals=terminals,
         timeouts=timeouts,
         episode_starts=np.concatenate([[0], ends[:-1]]).astype(np.int64),
@@ -167,4 +211,7 @@ def read_d4rl(path: str | Path, name: str | None = None) -> TransitionDataset:
         name=label,
         source=str(path),
         stats_key=key,
+        has_successor=has_successor,
+        last_episode_cut=episode_cut(bool(terminal[-1]) and not antmaze, bool(timeout[-1]), last_length,
+                                     time_limit(spec.env_id)),
     )

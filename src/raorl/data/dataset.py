@@ -6,7 +6,8 @@ observation/action sizes are checked there, so nothing downstream ever trains on
 
 The statistics (:class:`DatasetStats`) are computed once per source file and kept both on the
 object and in a small JSON cache under ``$RAORL_CACHE_DIR/stats`` (default ``~/.cache/raorl``),
-keyed by the file's resolved path, size and modification time.
+keyed by the file's resolved path, size and modification time (for a Minari dataset also those of
+its ``metadata.json``, whose ``dataset_id`` decides the reader's conventions).
 """
 
 from __future__ import annotations
@@ -32,8 +33,10 @@ from raorl.checkpoint import atomic_write_bytes
 from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 
-STATS_FORMAT = 1
-"""Version of the stats cache and of the readers' conventions; bumping it invalidates old entries."""
+STATS_FORMAT = 2
+"""Version of the stats cache and of the readers' conventions; bumping it invalidates old entries.
+2: ``state_diff`` leaves out rows without a real successor, ``return_min`` / ``return_max`` leave out a
+last episode the data cut short, D4RL's AntMaze episodes end at timeouts only."""
 
 OBS_STD_FLOOR = 1e-3
 """Lower bound on the per-dimension observation std, so constant dimensions normalise to 0, not inf."""
@@ -68,15 +71,18 @@ class DatasetStats:
     obs_std: np.ndarray
     """(obs_dim,) std of the observations, floored at 1e-3."""
     state_diff: np.ndarray
-    """(obs_dim,) mean |s' - s| over all transitions: the "state differences" scaling RAORL's eps (paper Sec. 4.4)."""
+    """(obs_dim,) mean |s' - s| over the transitions whose s' is the state that really followed
+    (:attr:`TransitionDataset.has_successor`): the "state differences" scaling RAORL's eps (paper Sec. 4.4)."""
     return_mean: float
     """Mean undiscounted return over the dataset's episodes."""
     return_std: float
     """Population std of the episode returns."""
     return_min: float
-    """Smallest episode return (IQL's reward normalisation uses max - min)."""
+    """Smallest return of the finished episodes (IQL's reward normalisation uses max - min). As in CORL's
+    ``return_reward_range``, a last episode the data stop in the middle of
+    (:attr:`TransitionDataset.last_episode_cut`) is left out, unless it is the only one."""
     return_max: float
-    """Largest episode return."""
+    """Largest return of the finished episodes (same rule as ``return_min``)."""
     n_transitions: int
     """Number of transitions."""
     n_episodes: int
@@ -98,19 +104,29 @@ def compute_stats(ds: TransitionDataset) -> DatasetStats:
     """Observation moments, mean absolute state difference and per-episode return statistics.
 
     The state difference is mean_i |s'_i - s_i| per dimension, "the absolute disparity between
-    consecutive states" that the paper multiplies by eps (Sec. 4.4). Sums run in float64 so that
-    a million float32 rows do not lose precision.
+    consecutive states" that the paper multiplies by eps (Sec. 4.4), over the rows whose s' really
+    followed s: a next episode's reset state would count a teleport as a step. Sums run in float64 so
+    that a million float32 rows do not lose precision.
     """
     obs64 = ds.observations.astype(np.float64)
     returns = np.add.reduceat(ds.rewards.astype(np.float64), ds.episode_starts)
+    if ds.has_successor is None:
+        state_diff = np.abs(ds.next_observations.astype(np.float64) - obs64).mean(axis=0)
+    else:
+        if not ds.has_successor.any():
+            raise fail(ds.source, "next_observations", "no transition has a real successor state, "
+                                                       "so the state difference is undefined")
+        rows = ds.has_successor
+        state_diff = np.abs(ds.next_observations[rows].astype(np.float64) - obs64[rows]).mean(axis=0)
+    finished = returns[:-1] if ds.last_episode_cut and returns.size > 1 else returns
     return DatasetStats(
         obs_mean=obs64.mean(axis=0).astype(np.float32),
         obs_std=np.maximum(obs64.std(axis=0), OBS_STD_FLOOR).astype(np.float32),
-        state_diff=np.abs(ds.next_observations.astype(np.float64) - obs64).mean(axis=0).astype(np.float32),
+        state_diff=state_diff.astype(np.float32),
         return_mean=float(returns.mean()),
         return_std=float(returns.std()),
-        return_min=float(returns.min()),
-        return_max=float(returns.max()),
+        return_min=float(finished.min()),
+        return_max=float(finished.max()),
         n_transitions=int(ds.rewards.shape[0]),
         n_episodes=int(ds.episode_starts.shape[0]),
     )
@@ -121,11 +137,17 @@ def stats_cache_dir() -> Path:
     return Path(os.environ.get("RAORL_CACHE_DIR", Path.home() / ".cache" / "raorl")).expanduser() / "stats"
 
 
-def source_key(path: str | Path) -> str:
-    """Cache key of a source file: its resolved path, size and mtime (plus the reader conventions' version)."""
+def source_key(path: str | Path, *companions: str | Path) -> str:
+    """Cache key of a source file: its resolved path, size and mtime (plus the reader conventions' version),
+    and the size and mtime of each ``companions`` file that changes how it is read (a Minari
+    ``metadata.json``)."""
     path = Path(path).resolve()
     st = path.stat()
-    return hashlib.sha256(f"{STATS_FORMAT}|{path}|{st.st_size}|{st.st_mtime_ns}".encode()).hexdigest()[:32]
+    text = f"{STATS_FORMAT}|{path}|{st.st_size}|{st.st_mtime_ns}"
+    for other in companions:
+        other_st = Path(other).stat()
+        text += f"|{other_st.st_size}|{other_st.st_mtime_ns}"
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
 def _read_cached_stats(key: str, n_transitions: int) -> DatasetStats | None:
@@ -160,6 +182,24 @@ def env_shapes(env_id: str) -> tuple[tuple[int, ...], tuple[int, ...]] | None:
     shapes = (env.observation_space.shape, env.action_space.shape)
     env.close()
     return shapes
+
+
+@functools.lru_cache(maxsize=None)
+def time_limit(env_id: str | None) -> int | None:
+    """The ``max_episode_steps`` Gymnasium registers for ``env_id``, or None where it knows none."""
+    if env_id is None:
+        return None
+    try:
+        return gym.spec(env_id).max_episode_steps
+    except gym.error.Error:
+        return None
+
+
+def episode_cut(terminated: bool, truncated: bool, length: int, limit: int | None) -> bool:
+    """Whether an episode stopped before its end: no end flag at all, or a truncation before the time
+    limit ``limit`` (a collection budget ran out, which files flag like a time limit). CORL's
+    ``return_reward_range`` likewise counts only episodes that end in a terminal or reach the limit."""
+    return not terminated and (not truncated or (limit is not None and length < limit))
 
 
 def first_bad_row(array: np.ndarray) -> int | None:
@@ -242,7 +282,8 @@ class TransitionDataset:
     next_observations: np.ndarray
     """(N, obs_dim) successor states s'."""
     next_actions: np.ndarray
-    """(N, act_dim) action taken at s' (the episode's own action at its last transition)."""
+    """(N, act_dim) action taken at s'; the transition's own action where the data hold none (a terminal,
+    or the last step of an episode whose next state is not followed by a recorded action)."""
     terminals: np.ndarray
     """(N,) 1.0 where s' is a true terminal state (masks the bootstrap)."""
     timeouts: np.ndarray
@@ -263,11 +304,22 @@ class TransitionDataset:
     """The file actually read."""
     stats_key: str | None = field(default=None, repr=False)
     """Key of the on-disk stats cache (see :func:`source_key`); None keeps statistics in memory only."""
+    has_successor: np.ndarray | None = field(default=None, repr=False)
+    """(N,) bool, False where ``next_observations`` is not the state that followed (a D4RL file without
+    ``next_observations`` gives a terminal row the next episode's reset state); None: every row's is.
+    ``state_diff`` is measured where it is True; Bellman targets need no mask, ``terminals`` covers them."""
+    last_episode_cut: bool = False
+    """The data stop in the middle of the last episode (:func:`episode_cut`): its return is left out of
+    ``return_min`` / ``return_max``."""
+    dataset_id: str | None = None
+    """The id the data give themselves (a Minari ``metadata.json``'s ``dataset_id``), which names the
+    data better than a folder path; None where the source records none."""
 
     @cached_property
     def spec(self) -> DatasetSpec:
-        """What ``name`` says: source, family and level, parsed once."""
-        return parse_spec(self.name)
+        """What the data's own id (else ``name``) says: source, family and level, parsed once. A dataset
+        folder copied elsewhere thus keeps its family and the per-family conventions that go with it."""
+        return parse_spec(self.dataset_id or self.name)
 
     def __post_init__(self) -> None:
         where = self.source
@@ -300,6 +352,12 @@ class TransitionDataset:
             if not np.all((flags == 0.0) | (flags == 1.0)):
                 raise fail(where, name, f"flags must be 0 or 1, found {flags[(flags != 0) & (flags != 1)][0]}")
         self._check_episodes(n)
+        if self.has_successor is not None:
+            mask = np.asarray(self.has_successor)
+            if mask.dtype != bool or mask.shape != (n,):
+                raise fail(where, "has_successor", f"expected ({n},) booleans, got {mask.dtype} {mask.shape}")
+            mask.flags.writeable = False
+            object.__setattr__(self, "has_successor", mask)
         if self.env_id is not None and (shapes := env_shapes(self.env_id)) is not None:
             for name, got, want in (("observations", obs.shape[1:], shapes[0]), ("actions", act.shape[1:], shapes[1])):
                 if got != want:

@@ -13,6 +13,12 @@ Only ``download=True`` goes through Minari's own API.
 
 The root is ``$MINARI_DATASETS_PATH``, default ``~/.minari/datasets`` (Minari's own rule).
 
+What the data are (``TransitionDataset.spec``: family, level, and with them the per-family training
+conventions) is read from ``metadata.json``'s ``dataset_id``, also for a folder loaded by its path,
+which may name neither. The last episode counts as cut short (``last_episode_cut``) when it has
+neither flag, or is truncated before the time limit of ``env_spec`` (``max_episode_steps``): the
+locally built datasets, like Minari's collector, flag the episode a step budget stops as truncated.
+
 AntMaze (``D4RL/antmaze/*`` and the locally built ``raorl/antmaze/*``): Minari's datasets store
 Gymnasium-Robotics' dictionary observations as groups ``observations/{observation, achieved_goal,
 desired_goal}``; they are flattened by :func:`raorl.envs.antmaze.flatten`, the function the
@@ -39,6 +45,7 @@ import numpy as np
 from raorl.data.dataset import (
     DatasetError,
     TransitionDataset,
+    episode_cut,
     fail,
     first_bad_row,
     lookup,
@@ -46,6 +53,7 @@ from raorl.data.dataset import (
     open_hdf5,
     read_array,
     source_key,
+    time_limit,
 )
 from raorl.data.antmaze.summary import frame_of, relabel
 from raorl.data.registry import ADROIT_TASKS, REF_SCORES
@@ -149,13 +157,18 @@ def _check_eval_cells(metadata: dict[str, Any], meta_path: Path, frame: Frame) -
                                                "evaluates AntMaze on D4RL's cells (docs/antmaze_adroit.md)")
 
 
-def _env_id(metadata: dict[str, Any], meta_path: Path) -> str | None:
+def _env_spec(metadata: dict[str, Any], meta_path: Path) -> dict[str, Any] | None:
     if metadata.get("env_spec") is None:
         return None
     try:
-        return str(json.loads(metadata["env_spec"])["id"])
+        spec = json.loads(metadata["env_spec"])
+        spec["id"] = str(spec["id"])
     except (TypeError, ValueError, KeyError) as e:
         raise fail(meta_path, "env_spec", f"not a serialised Gymnasium EnvSpec ({e})") from e
+    limit = spec.get("max_episode_steps")
+    if limit is not None and (isinstance(limit, bool) or not isinstance(limit, int) or limit <= 0):
+        raise fail(meta_path, "env_spec", f"max_episode_steps is {limit!r}, expected a positive integer or null")
+    return spec
 
 
 def _episode_names(file: Any, main: Path, metadata: dict[str, Any], meta_path: Path) -> list[str]:
@@ -232,10 +245,26 @@ def read_episodes(main: Path, metadata: dict[str, Any], meta_path: Path,
         episodes: list[dict[str, Any]] = []
         for group in names:
             ep: dict[str, Any] = _read_episode(f, group, main, episodes[0] if episodes else None, antmaze_offset)
-            seed = f[group].attrs.get("seed")
-            ep["seed"] = None if seed is None or (isinstance(seed, str) and seed == "None") else int(seed)
+            ep["seed"] = _seed(f[group].attrs.get("seed"), main, group)
             episodes.append(ep)
+    expected = metadata.get("total_steps")
+    steps = sum(ep["actions"].shape[0] for ep in episodes)
+    if expected is not None and expected != steps:
+        raise fail(meta_path, "total_steps", f"says {expected!r} but {main.name} holds {steps} steps")
     return names, episodes
+
+
+def _seed(value: Any, main: Path, group: str) -> int | None:
+    """An episode's reset seed attribute: an integer, or None (absent, or the text 'None' older files store)."""
+    if isinstance(value, bytes):
+        value = value.decode(errors="replace")
+    if value is None or value == "None":
+        return None
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        return int(value)
+    if isinstance(value, str) and re.fullmatch(r"-?\d+", value.strip()):
+        return int(value)
+    raise fail(main, f"{group}/seed", f"attribute is {value!r}, expected an integer or None")
 
 
 def _check_finite(parts: list[np.ndarray], names: list[str], key: str, main: Path) -> np.ndarray:
@@ -258,14 +287,17 @@ def read_minari(path: str | Path, name: str | None = None) -> TransitionDataset:
         raise DatasetError(f"{path}: no Minari dataset here (expected data/metadata.json)")
     meta_path, main = data / "metadata.json", data / "main_data.hdf5"
     metadata = _metadata(meta_path)
-    label = name if name is not None else str(metadata.get("dataset_id") or path)
+    own_id = metadata.get("dataset_id")
+    if own_id is not None and (not isinstance(own_id, str) or not own_id):
+        raise fail(meta_path, "dataset_id", f"expected a non-empty text id, got {own_id!r}")
+    label = name if name is not None else str(own_id or path)
     # the id the file gives itself names the data best (a folder path may not say raorl/antmaze/...)
-    spec = parse_spec(str(metadata.get("dataset_id") or label))
+    spec = parse_spec(own_id or label)
     frame = frame_of(spec)
     _check_spaces(metadata, meta_path, antmaze=frame is not None)
     if not main.is_file():
         raise DatasetError(f"{main}: file not found (the Minari dataset in {path} is incomplete)")
-    key = source_key(main)
+    key = source_key(main, meta_path)
     # dictionary observations are flattened with the positions as stored: the frame is the data's own
     names, episodes = read_episodes(main, metadata, meta_path, None if frame is None else np.zeros(2))
     columns = {k: _check_finite([ep[k] for ep in episodes], names, k, main) for k in EPISODE_KEYS}
@@ -281,6 +313,11 @@ def read_minari(path: str | Path, name: str | None = None) -> TransitionDataset:
     timeouts = columns["truncations"].astype(bool) & ~terminals
     # An episode stopped without either flag (collection ended mid-episode) is still cut short.
     timeouts[ends - 1] |= ~terminals[ends - 1]
+    env_spec = _env_spec(metadata, meta_path)
+    env_id = spec.env_id if spec.family in ("antmaze", *ADROIT_TASKS) else (env_spec or {}).get("id")
+    # the data's own time limit first: a budget cut is flagged as a truncation like a time limit
+    limit = (env_spec or {}).get("max_episode_steps") or time_limit(env_id)
+    last_cut = episode_cut(bool(columns["terminations"][-1]), bool(columns["truncations"][-1]), int(lengths[-1]), limit)
     ref = (metadata.get("ref_min_score"), metadata.get("ref_max_score"))
     if ref[0] is None or ref[1] is None:
         ref = REF_SCORES.get(spec.family, (None, None)) if spec.family else (None, None)
@@ -297,10 +334,12 @@ def read_minari(path: str | Path, name: str | None = None) -> TransitionDataset:
         timeouts=timeouts,
         episode_starts=ends - lengths,
         episode_ends=ends,
-        env_id=spec.env_id if spec.family in ("antmaze", *ADROIT_TASKS) else _env_id(metadata, meta_path),
+        env_id=env_id,
         ref_min_score=None if ref[0] is None else float(ref[0]),
         ref_max_score=None if ref[1] is None else float(ref[1]),
         name=label,
         source=str(main),
         stats_key=key,
+        last_episode_cut=last_cut,
+        dataset_id=own_id,
     )
