@@ -1,8 +1,9 @@
-"""The diagnosis scripts' own measurements (scripts/ is not a package: loaded from its file)."""
+"""The scripts' own logic: diagnosis measurements and result maintenance (scripts/ is not a package: loaded from its file)."""
 
 from __future__ import annotations
 
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
@@ -66,3 +67,20 @@ def test_attack_summary_pairs_each_condition_with_the_same_runs_clean_line() -> 
         "| Hopper-v5 | min_q eps 0.05 | 2 | 120.0-150.0 (135.0) | 1 of 2 | 850 | 3 of 4 | 13.0-15.0 | 400-400 |",
         "| Walker2d-v5 | clean | 1 | - | - | 572 | 0 of 1 | - | 165-165 |",
     ]
+
+
+def test_redo_robustness_finds_each_finished_trials_sweeps_of_the_perturbation(tmp_path: Path) -> None:
+    redo = _load("redo_robustness")
+    mass = '{"dynamics": "mass", "episodes": 10, "ratios": [0.5, 1.0], "seed": 0}'
+    attack = '{"attack": "min_q", "episodes": 10, "eps": [0.0, 0.1], "seed": 0}'
+    for name, sweeps in (("b", [attack, mass]), ("a", [mass]), ("c", [attack])):
+        (tmp_path / "trials" / name).mkdir(parents=True)
+        (tmp_path / "trials" / name / "DONE").write_text(json.dumps({"name": name, "robustness": sweeps}))
+    (tmp_path / "trials" / "training").mkdir()  # no DONE yet: not a target
+    assert redo.redo_targets(tmp_path, "mass") == [(tmp_path / "trials" / "a", mass), (tmp_path / "trials" / "b", mass)]
+    assert [d.name for d, _ in redo.redo_targets(tmp_path, "min_q")] == ["b", "c"]
+    assert redo.redo_targets(tmp_path, "friction") == []
+    redo.record_redo(tmp_path / "trials" / "a", mass, "why", 12.34)
+    marker = json.loads((tmp_path / "trials" / "a" / "DONE").read_text())
+    assert marker["robustness"] == [mass]
+    assert [(e["sweep"], e["reason"], e["seconds"]) for e in marker["robustness_redone"]] == [(mass, "why", 12.3)]
