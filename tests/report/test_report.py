@@ -460,8 +460,7 @@ def test_a_seed_more_on_one_dataset_does_not_cut_the_others_out(tmp_path: Path) 
     write_run(tmp_path, "random_adv", "raorl/hopper/random-v0", "rebrac", True, [40.0] * 4)
     claims = claims_of(tmp_path)
     assert "P(RAORL > ReBRAC) = 0.80 [0.80, 0.80]" in claims
-    assert ("(5 datasets x 3 vs 3 seeds; RAORL: the first 3 seeds where a dataset has more; ReBRAC: the first 3 "
-            "seeds where a dataset has more)") in claims
+    assert "(5 datasets x 3 vs 3 seeds; both methods: the first 3 seeds where a dataset has more)" in claims
 
 
 def test_no_verdict_from_fewer_than_three_seeds(tmp_path: Path) -> None:

@@ -92,7 +92,10 @@ def compare(cells: Mapping[str, tuple[Mapping[Any, float], Mapping[Any, float]]]
     datasets = tuple(sorted((d for d, k in have.items() if k >= n), key=dataset_order))
     x, note_a = _matrix([cells[d][0] for d in datasets], n)
     y, note_b = _matrix([cells[d][1] for d in datasets], n)
-    notes = [f"{m.label()}: {note}" for m, note in ((a, note_a), (b, note_b)) if note]
+    if note_a and note_a == note_b:
+        notes = [f"both methods: {note_a}"]
+    else:
+        notes = [f"{m.label()}: {note}" for m, note in ((a, note_a), (b, note_b)) if note]
     left_out = sorted((d for d, k in have.items() if k < n), key=dataset_order)
     if left_out:
         names = ", ".join(f"{d} ({count(have[d], 'seed')})" for d in left_out)
