@@ -88,6 +88,7 @@ def aggregate(scores: Mapping[str, np.ndarray], reps: int = REPS, seed: int = 0)
     out = {}
     for name, s in scores.items():
         s = _check(s, name)
+        # every method's intervals from the same resample indices: common random numbers, each interval rliable's
         resampled = _take(s, _resample_rows(s.shape, reps, seed))
         out[name] = {stat: _interval(point(s), batch(resampled)) for stat, (point, batch) in STATISTICS.items()}
     return out
