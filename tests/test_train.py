@@ -92,9 +92,34 @@ def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Pat
 def test_resume_rejects_changed_config(hopper_hdf5: Path, tmp_path: Path) -> None:
     train(tiny_cfg(hopper_hdf5, tmp_path / "r", steps=20), progress=False)
     with pytest.raises(ValueError, match="batch_size"):
-        train(tiny_cfg(hopper_hdf5, tmp_path / "r", batch_size=64, resume=True), progress=False)
+        train(tiny_cfg(hopper_hdf5, tmp_path / "r", steps=20, batch_size=64, resume=True), progress=False)
     with pytest.raises(FileExistsError):
         train(tiny_cfg(hopper_hdf5, tmp_path / "r"), progress=False)
+    # a longer resume would train on another IQL schedule and profile than config.json records
+    with pytest.raises(ValueError, match="steps differs from the saved run"):
+        train(tiny_cfg(hopper_hdf5, tmp_path / "r", steps=40, resume=True), progress=False)
+
+
+def test_resume_after_a_kill_while_a_metrics_row_was_appended(hopper_hdf5: Path, tmp_path: Path,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    real_save = train_mod.save_state
+
+    def save_then_die(*args, **kwargs):
+        real_save(*args, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(train_mod, "save_state", save_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        train(tiny_cfg(hopper_hdf5, tmp_path / "cut"), progress=False)
+    monkeypatch.setattr(train_mod, "save_state", real_save)
+    metrics = tmp_path / "cut" / "metrics.jsonl"
+    kept = metrics.read_text()
+    # the next interval's row, cut short by the kill: no newline at the end of the file
+    metrics.write_text(kept + '{"step": 40, "se')
+    resumed = train(tiny_cfg(hopper_hdf5, tmp_path / "cut", resume=True), progress=False)
+    assert resumed.step == 40
+    rows = [json.loads(r) for r in metrics.read_text().splitlines()]
+    assert [r["step"] for r in rows] == [20, 40] and metrics.read_text().startswith(kept)
 
 
 def test_nan_guard_keeps_last_good_checkpoint(hopper_hdf5: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

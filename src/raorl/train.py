@@ -279,8 +279,9 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     history: list[dict[str, Any]] = []
     if cfg.resume:
         saved = json.loads((run_dir / "config.json").read_text())["train"]
-        for key in ("dataset", "algo", "adversary", "alpha", "eps", "seeds", "seed", "batch_size", "eval_every", "set",
-                    "weights_dtype", "profile"):
+        # steps too: it sets IQL's learning-rate schedule and the profile, so a longer resume is not the longer run
+        for key in ("dataset", "algo", "adversary", "alpha", "eps", "steps", "seeds", "seed", "batch_size", "eval_every",
+                    "eval_episodes", "set", "weights_dtype", "save_critic", "profile"):
             before = saved.get(key, jsonable(getattr(TrainConfig, key)))
             if jsonable(getattr(cfg, key)) != before:
                 raise ValueError(f"--resume: {key} differs from the saved run ({before!r})")
@@ -351,13 +352,16 @@ def _append_jsonl(path: Path, rows: list[dict[str, Any]]) -> None:
 
 
 def _write_jsonl(path: Path, rows: list[dict[str, Any]]) -> None:
-    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    atomic_write_bytes(path, "".join(json.dumps(r) + "\n" for r in rows).encode())
 
 
 def _read_jsonl(path: Path) -> list[dict[str, Any]]:
+    """The rows of a metrics.jsonl; a last line without its newline was cut by a kill while being appended,
+    after the last checkpoint (rows are appended before it is saved), so it is dropped, not an error."""
     if not path.exists():
         return []
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    lines = path.read_text().split("\n")
+    return [json.loads(line) for line in lines[:-1] if line.strip()]
 
 
 @dataclass
