@@ -58,22 +58,26 @@ def test_seeds_differ_and_are_reproducible(hopper_hdf5: Path, tmp_path: Path) ->
     assert any(not np.array_equal(np.asarray(x)[0], np.asarray(x)[1]) for x in leaves_a if np.asarray(x).ndim > 1)
 
 
-@pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql"])
-def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Path,
-                                     monkeypatch: pytest.MonkeyPatch) -> None:
-    full = train(tiny_cfg(hopper_hdf5, tmp_path / "full", algo=algo), progress=False)
-
-    # kill the second run right after its first checkpoint, as a Ctrl-C or an OOM kill would
+def kill_after_first_checkpoint(cfg: TrainConfig, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Train ``cfg`` and stop it right after its first checkpoint, as a Ctrl-C or an OOM kill would."""
     real_save = train_mod.save_state
 
     def save_then_die(*args, **kwargs):
         real_save(*args, **kwargs)
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(train_mod, "save_state", save_then_die)
-    with pytest.raises(KeyboardInterrupt):
-        train(tiny_cfg(hopper_hdf5, tmp_path / "cut", algo=algo), progress=False)
-    monkeypatch.setattr(train_mod, "save_state", real_save)
+    with monkeypatch.context() as mp:
+        mp.setattr(train_mod, "save_state", save_then_die)
+        with pytest.raises(KeyboardInterrupt):
+            train(cfg, progress=False)
+
+
+@pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql"])
+def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Path,
+                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    full = train(tiny_cfg(hopper_hdf5, tmp_path / "full", algo=algo), progress=False)
+
+    kill_after_first_checkpoint(tiny_cfg(hopper_hdf5, tmp_path / "cut", algo=algo), monkeypatch)
     assert load_checkpoint(tmp_path / "cut")[2] == 20
 
     resumed = train(tiny_cfg(hopper_hdf5, tmp_path / "cut", algo=algo, resume=True), progress=False)
@@ -102,16 +106,7 @@ def test_resume_rejects_changed_config(hopper_hdf5: Path, tmp_path: Path) -> Non
 
 def test_resume_after_a_kill_while_a_metrics_row_was_appended(hopper_hdf5: Path, tmp_path: Path,
                                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    real_save = train_mod.save_state
-
-    def save_then_die(*args, **kwargs):
-        real_save(*args, **kwargs)
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(train_mod, "save_state", save_then_die)
-    with pytest.raises(KeyboardInterrupt):
-        train(tiny_cfg(hopper_hdf5, tmp_path / "cut"), progress=False)
-    monkeypatch.setattr(train_mod, "save_state", real_save)
+    kill_after_first_checkpoint(tiny_cfg(hopper_hdf5, tmp_path / "cut"), monkeypatch)
     metrics = tmp_path / "cut" / "metrics.jsonl"
     kept = metrics.read_text()
     # the next interval's row, cut short by the kill: no newline at the end of the file
