@@ -20,16 +20,15 @@ import json
 import time
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
 
-DONE = "DONE"
+from raorl.sweep.status import DONE_FILE, read_done, write_done
 
 
 def redo_targets(results_dir: Path, perturbation: str) -> list[tuple[Path, str]]:
     """(trial directory, sweep key) of every finished trial's robustness sweep of ``perturbation``, in path order."""
     targets = []
-    for done in sorted((results_dir / "trials").glob(f"*/{DONE}")):
-        for key in json.loads(done.read_text()).get("robustness", []):
+    for done in sorted((results_dir / "trials").glob(f"*/{DONE_FILE}")):
+        for key in read_done(done.parent)["robustness"]:
             kwargs = json.loads(key)
             if perturbation in (kwargs.get("attack"), kwargs.get("dynamics")):
                 targets.append((done.parent, key))
@@ -38,14 +37,11 @@ def redo_targets(results_dir: Path, perturbation: str) -> list[tuple[Path, str]]
 
 def record_redo(run_dir: Path, key: str, reason: str, seconds: float) -> None:
     """Add the redo to the trial's DONE, atomically."""
-    from raorl.checkpoint import atomic_write_bytes
-
-    path = run_dir / DONE
-    marker: dict[str, Any] = json.loads(path.read_text())
+    marker = read_done(run_dir)
     marker.setdefault("robustness_redone", []).append(
         {"sweep": key, "reason": reason, "at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
          "seconds": round(seconds, 1)})
-    atomic_write_bytes(path, (json.dumps(marker, indent=1) + "\n").encode())
+    write_done(run_dir, marker)
 
 
 def main() -> None:

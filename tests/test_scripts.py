@@ -75,7 +75,8 @@ def test_redo_robustness_finds_each_finished_trials_sweeps_of_the_perturbation(t
     attack = '{"attack": "min_q", "episodes": 10, "eps": [0.0, 0.1], "seed": 0}'
     for name, sweeps in (("b", [attack, mass]), ("a", [mass]), ("c", [attack])):
         (tmp_path / "trials" / name).mkdir(parents=True)
-        (tmp_path / "trials" / name / "DONE").write_text(json.dumps({"name": name, "robustness": sweeps}))
+        (tmp_path / "trials" / name / "DONE").write_text(json.dumps({"name": name, "train": {}, "scores": [],
+                                                                    "robustness": sweeps}))
     (tmp_path / "trials" / "training").mkdir()  # no DONE yet: not a target
     assert redo.redo_targets(tmp_path, "mass") == [(tmp_path / "trials" / "a", mass), (tmp_path / "trials" / "b", mass)]
     assert [d.name for d, _ in redo.redo_targets(tmp_path, "min_q")] == ["b", "c"]

@@ -110,14 +110,11 @@ def compute_stats(ds: TransitionDataset) -> DatasetStats:
     """
     obs64 = ds.observations.astype(np.float64)
     returns = np.add.reduceat(ds.rewards.astype(np.float64), ds.episode_starts)
-    if ds.has_successor is None:
-        state_diff = np.abs(ds.next_observations.astype(np.float64) - obs64).mean(axis=0)
-    else:
-        if not ds.has_successor.any():
-            raise fail(ds.source, "next_observations", "no transition has a real successor state, "
-                                                       "so the state difference is undefined")
-        rows = ds.has_successor
-        state_diff = np.abs(ds.next_observations[rows].astype(np.float64) - obs64[rows]).mean(axis=0)
+    rows = slice(None) if ds.has_successor is None else ds.has_successor
+    if ds.has_successor is not None and not ds.has_successor.any():
+        raise fail(ds.source, "next_observations", "no transition has a real successor state, "
+                                                   "so the state difference is undefined")
+    state_diff = np.abs(ds.next_observations[rows].astype(np.float64) - obs64[rows]).mean(axis=0)
     finished = returns[:-1] if ds.last_episode_cut and returns.size > 1 else returns
     return DatasetStats(
         obs_mean=obs64.mean(axis=0).astype(np.float32),

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from raorl.checkpoint import atomic_write_bytes
 from raorl.sweep.grid import Trial
 from raorl.sweep.lock import lock_holder
 
@@ -50,6 +51,11 @@ def read_done(run_dir: Path) -> dict[str, Any] | None:
         if key not in marker:
             raise ValueError(f"{path}: field {key!r} is missing; delete the file to retrain the trial")
     return marker
+
+
+def write_done(run_dir: Path, marker: dict[str, Any]) -> None:
+    """Write a trial's DONE marker atomically (what :func:`read_done` reads)."""
+    atomic_write_bytes(run_dir / DONE_FILE, (json.dumps(marker, indent=1) + "\n").encode())
 
 
 def trial_status(trial: Trial, out_dir: str | Path) -> TrialStatus:

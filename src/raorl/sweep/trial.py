@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import socket
 import time
@@ -16,7 +15,7 @@ from raorl.checkpoint import atomic_write_bytes
 from raorl.sweep.grid import Trial
 from raorl.sweep.lock import trial_lock
 from raorl.sweep.spec import RobustnessSpec
-from raorl.sweep.status import DONE_FILE, ERROR_FILE, read_done, trial_dir
+from raorl.sweep.status import DONE_FILE, ERROR_FILE, read_done, trial_dir, write_done
 from raorl.train import STATE_FILE, train, train_record
 
 Log = Callable[[str], None]
@@ -62,7 +61,7 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
                 "worker": {"pid": os.getpid(), "host": socket.gethostname(),
                            "xla_flags": os.environ.get("XLA_FLAGS", "")},
             }
-            _write_marker(done_path, marker)
+            write_done(run_dir, marker)
             log(f"trained {trial.name}: final score {marker['score_mean']:.1f} ± {marker['score_std']:.1f}")
         for spec in trial.robustness:
             if spec.key not in marker["robustness"]:
@@ -70,17 +69,13 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
                 _run_robustness(run_dir, spec)
                 marker["robustness"].append(spec.key)
                 marker["robustness_s"] = round(marker.get("robustness_s", 0.0) + time.time() - t0, 1)
-                _write_marker(done_path, marker)
+                write_done(run_dir, marker)
                 log(f"robustness {trial.name}: {spec.attack or spec.dynamics} done")
     except Exception:
         atomic_write_bytes(run_dir / ERROR_FILE, traceback.format_exc().encode())
         raise
     (run_dir / ERROR_FILE).unlink(missing_ok=True)
     return marker
-
-
-def _write_marker(path: Path, marker: dict[str, Any]) -> None:
-    atomic_write_bytes(path, (json.dumps(marker, indent=1) + "\n").encode())
 
 
 def _run_robustness(run_dir: Path, spec: RobustnessSpec) -> None:
