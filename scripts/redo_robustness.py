@@ -10,7 +10,9 @@ entry per sweep (the sweep, the reason, when, and the seconds it took). Usage, f
     python scripts/redo_robustness.py results/cpu_protocol_v2 mass --reason "masses recompute MuJoCo's constants"
 
 Changed masses were evaluated again this way after ``ScaledDynamics`` began recomputing MuJoCo's derived
-constants (``mj_setConst``), for the committed results of both CPU protocols.
+constants (``mj_setConst``), for cpu_protocol_v2's committed results (docs/cpu_protocol_v2.md). Only runs
+whose agent files hold the observation transform they were trained with reproduce their other sweeps'
+nominal points; the first protocol's, converted with a rebuilt dataset's mean, do not (docs/cpu_protocol.md).
 """
 
 from __future__ import annotations

@@ -10,14 +10,15 @@
 # scale and bias.
 #
 # Budget (stated before the runs), from cpu_protocol_v2's measured trial times per 60k updates at batch 256
-# (one pinned core, the other busy; its report's Compute section, 102 runs): ReBRAC 13.8 min, RAORL 18.2,
-# IQL 6.4 per seed, evaluation included. An earlier statement used the first protocol's 11.9 / 16.1 / 6.5
-# and came to 12.6 core-hours. AntMaze's 29-number states and the same batch cost about the same per update.
-#   200k updates:  ReBRAC 6 x 46.0 min = 4.6 h; RAORL 6 x 60.7 = 6.1 h; IQL 6 x 21.3 = 2.1 h  -> 12.8 h
+# (one pinned core, the other busy; the Compute section of its committed report, 119 runs): ReBRAC 13.9 min,
+# RAORL 17.9, IQL 6.4 per seed, evaluation included. An earlier statement used the first protocol's
+# 11.9 / 16.1 / 6.5 and came to 12.6 core-hours. AntMaze's 29-number states and the same batch cost about the
+# same per update.
+#   200k updates:  ReBRAC 6 x 46.3 min = 4.6 h; RAORL 6 x 59.7 = 6.0 h; IQL 6 x 21.3 = 2.1 h  -> 12.7 h
 #   evaluation beyond the MuJoCo trials' (Ant steps are dearer): at most ~2.5 min a trial       ->  0.8 h
 #   the two datasets (1M steps each, about 7 min at ~2,500 steps/s)                             ->  0.3 h
-#   total about 13.9 core-hours of the ~15 available: 200k is the largest round number of updates that
-#   fits; 250k would need 17.1 h. The paper trains 1M updates.
+#   total about 13.8 core-hours of the ~15 available: 200k is the largest round number of updates that
+#   fits; 250k would need 17.0 h. The paper trains 1M updates.
 # Scores: AntMaze's normalised score is the success rate x 100 (D4RL: reference 0 and 1); 20 episodes a
 # seed give a success rate to 5 points, CORL's 100 to 1.
 name: antmaze_cpu
