@@ -117,6 +117,23 @@ def test_resume_after_a_kill_while_a_metrics_row_was_appended(hopper_hdf5: Path,
     assert [r["step"] for r in rows] == [20, 40] and metrics.read_text().startswith(kept)
 
 
+def test_fresh_start_replaces_an_interrupted_start_and_refuses_a_finished_run(hopper_hdf5: Path, tmp_path: Path) -> None:
+    run = tmp_path / "r"
+    run.mkdir()
+    # a start killed after its first row was appended but before its checkpoint was written
+    (run / "metrics.jsonl").write_text('{"step": 20, "seed": 0, "score_mean": 1.0}\n')
+    result = train(tiny_cfg(hopper_hdf5, run, steps=20), progress=False)
+    rows = [json.loads(r) for r in (run / "metrics.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows] == [20] and rows[0]["score_mean"] == result.history[0]["score_mean"]
+    # a finished run without its checkpoint (as results are committed) is never trained over
+    for f in (run / "checkpoint").iterdir():
+        f.unlink()
+    before = (run / "agent_seed0.safetensors").read_bytes()
+    with pytest.raises(FileExistsError, match="agent_seed0.safetensors: .* already holds trained agents"):
+        train(tiny_cfg(hopper_hdf5, run, steps=20), progress=False)
+    assert (run / "agent_seed0.safetensors").read_bytes() == before
+
+
 def test_nan_guard_keeps_last_good_checkpoint(hopper_hdf5: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     real = train_mod.train_chunk
     calls = {"n": 0}

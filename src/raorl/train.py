@@ -263,6 +263,11 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         raise FileNotFoundError(f"--resume: no checkpoint in {ckpt_dir}")
     if not cfg.resume and (ckpt_dir / STATE_FILE).exists():
         raise FileExistsError(f"{run_dir} already holds a run; pass --resume to continue it or choose another --out")
+    if not cfg.resume:
+        # a finished run may travel without checkpoint/ (committed results do): never train over its agents
+        trained = sorted(run_dir.glob("agent_seed*.safetensors")) + sorted(run_dir.glob("actor_seed*.safetensors"))
+        if trained:
+            raise FileExistsError(f"{trained[0]}: {run_dir} already holds trained agents; choose another --out")
 
     ds = load(cfg.dataset)
     if ds.env_id is None or ds.ref_min_score is None or ds.ref_max_score is None:
@@ -292,10 +297,13 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         log(f"resuming {run_dir} at step {step}")
     else:
         atomic_write_bytes(run_dir / "config.json", json.dumps(run_record(cfg, acfg, ds), indent=1).encode())
+        # rows an interrupted start wrote before its first checkpoint would otherwise be duplicated
+        _write_jsonl(run_dir / "metrics.jsonl", [])
 
     from tensorboardX import SummaryWriter
 
-    writer = SummaryWriter(str(run_dir / "tb"), purge_step=step if cfg.resume else None)
+    # purge_step: an interrupted start's events (fresh start) or those after the checkpoint (resume) are dropped
+    writer = SummaryWriter(str(run_dir / "tb"), purge_step=step)
     scores = np.array([r["score_mean"] for r in history[-cfg.seeds:]]) if history else np.full(cfg.seeds, np.nan)
     bar = tqdm(total=cfg.steps, initial=step, disable=not progress, unit="upd", dynamic_ncols=True)
     try:

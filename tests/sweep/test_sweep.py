@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import fcntl
 import json
 import os
 import signal
 import subprocess
 import sys
 import textwrap
+import threading
 from pathlib import Path
 
 import pytest
@@ -17,6 +19,7 @@ import tqdm.auto
 from raorl.report import load_run_result, make_report
 from raorl.report.compute import run_time
 from raorl.sweep import (
+    LOCK_FILE,
     SINGLE_THREAD_XLA_FLAGS,
     SweepArgs,
     TrialBusy,
@@ -283,6 +286,17 @@ def test_trial_lock_is_exclusive_and_shows_as_running(tmp_path: Path) -> None:
     assert [s.state for s in sweep_status([a], out)] == ["pending"]
     with trial_lock(run_dir):  # released: can be taken again
         pass
+
+
+def test_a_status_probe_of_the_lock_does_not_make_a_starting_trial_busy(tmp_path: Path) -> None:
+    run_dir = tmp_path / "trial"
+    run_dir.mkdir()
+    # what lock_holder does for a moment: take the flock on its own descriptor
+    probe = os.open(run_dir / LOCK_FILE, os.O_RDONLY | os.O_CREAT)
+    fcntl.flock(probe, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    threading.Timer(0.1, os.close, (probe,)).start()
+    with trial_lock(run_dir):
+        assert lock_holder(run_dir)["pid"] == os.getpid()
 
 
 def test_lock_of_a_killed_process_is_free(tmp_path: Path) -> None:

@@ -17,6 +17,11 @@ LOCK_FILE = "LOCK"
 directory (e.g. one per core, with overlapping ``--only``) never run the same trial at once."""
 
 
+PROBE_GRACE_S = 0.5
+"""How long :func:`trial_lock` keeps trying before it calls a trial busy: :func:`lock_holder` (``raorl sweep
+--status``) takes the flock for a moment to probe it, and a trial starting in that moment must not fail."""
+
+
 class TrialBusy(RuntimeError):
     """Another live process holds the trial's lock."""
 
@@ -55,7 +60,10 @@ def trial_lock(run_dir: Path) -> Iterator[None]:
     path = run_dir / LOCK_FILE
     fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
     try:
-        if not _try_flock(fd):
+        deadline = time.monotonic() + PROBE_GRACE_S
+        while not (locked := _try_flock(fd)) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        if not locked:
             holder = lock_holder(run_dir) or {}
             raise TrialBusy(f"{path}: another process (pid {holder.get('pid', '?')} on {holder.get('host', '?')}, "
                             f"since {holder.get('started_at', '?')}) is running this trial")

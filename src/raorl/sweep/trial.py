@@ -46,9 +46,6 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
                                  f"the spec says {wanted[changed[0]]!r}; use another output directory")
         else:
             resume = (run_dir / "checkpoint" / STATE_FILE).exists()
-            if not resume and (run_dir / "metrics.jsonl").exists():
-                # rows appended before the first checkpoint of an interrupted start would be duplicated
-                (run_dir / "metrics.jsonl").unlink()
             t0 = time.time()
             cfg = dataclasses.replace(trial.train, out=run_dir, resume=resume)
             log(f"{'resuming' if resume else 'starting'} {trial.name}")
