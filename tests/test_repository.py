@@ -43,7 +43,8 @@ def test_wheel_packages_exactly_the_checkpoints_the_builds_read() -> None:
     from raorl.data.behaviour import default_asset_dir
 
     families = ["hopper", "halfcheetah", "walker2d"]
-    if (default_asset_dir("antmaze") / "manifest.json").exists():  # ships once its goal-reaching ant is trained
+    # the goal-reaching ant's checkpoints are committed while it trains, and ship once training is complete
+    if (default_asset_dir("antmaze") / "manifest.json").exists() and load_manifest("antmaze").complete:
         families.append("antmaze")
     for family in families:
         manifest = load_manifest(family)

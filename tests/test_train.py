@@ -104,6 +104,24 @@ def test_resume_rejects_changed_config(hopper_hdf5: Path, tmp_path: Path) -> Non
         train(tiny_cfg(hopper_hdf5, tmp_path / "r", steps=40, resume=True), progress=False)
 
 
+@pytest.mark.parametrize("block, field, value", [("algo", "actor_bc", 0.5), ("data", "transitions", 7)])
+def test_resume_refuses_changed_configs_or_data(block: str, field: str, value: float, hopper_hdf5: Path,
+                                                tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    kill_after_first_checkpoint(tiny_cfg(hopper_hdf5, tmp_path / "cut"), monkeypatch)
+    # as if configs/ (or the dataset) had held another value when the run started
+    path = tmp_path / "cut" / "config.json"
+    record = json.loads(path.read_text())
+    now = record[block][field]
+    record[block][field] = value
+    path.write_text(json.dumps(record))
+    with pytest.raises(ValueError, match=rf"config.json: {block}.{field} was {value} when the run started, now {now}"):
+        train(tiny_cfg(hopper_hdf5, tmp_path / "cut", resume=True), progress=False)
+    # a field the saved record lacks (added to the configs later) is not a change
+    del record[block][field]
+    path.write_text(json.dumps(record))
+    assert train(tiny_cfg(hopper_hdf5, tmp_path / "cut", resume=True), progress=False).step == 40
+
+
 def test_resume_after_a_kill_while_a_metrics_row_was_appended(hopper_hdf5: Path, tmp_path: Path,
                                                               monkeypatch: pytest.MonkeyPatch) -> None:
     kill_after_first_checkpoint(tiny_cfg(hopper_hdf5, tmp_path / "cut"), monkeypatch)

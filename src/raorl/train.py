@@ -231,6 +231,17 @@ def run_record(cfg: TrainConfig, acfg: Any, ds: TransitionDataset) -> dict[str, 
             "state_diff": ds.stats.state_diff.tolist(), "data": data_record(ds), "versions": _versions()}
 
 
+def first_difference(saved: Any, now: Any, path: str) -> str | None:
+    """The first field (dotted path) where ``now`` differs from ``saved``, described, or None; fields the saved
+    record lacks (added to the configs since) are not differences."""
+    if isinstance(saved, dict) and isinstance(now, dict):
+        for key in saved:
+            if key in now and (diff := first_difference(saved[key], now[key], f"{path}.{key}")) is not None:
+                return diff
+        return None
+    return None if saved == now else f"{path} was {saved!r} when the run started, now {now!r}"
+
+
 def data_record(ds: TransitionDataset) -> dict[str, Any]:
     """config.json's ``data``: the training data's size and own level (TransitionDataset.data_level), which the
     report sets each result against (a base algorithm that ends below its data has not learned)."""
@@ -283,13 +294,21 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     step = 0
     history: list[dict[str, Any]] = []
     if cfg.resume:
-        saved = json.loads((run_dir / "config.json").read_text())["train"]
+        record = json.loads((run_dir / "config.json").read_text())
+        saved = record["train"]
         # steps too: it sets IQL's learning-rate schedule and the profile, so a longer resume is not the longer run
         for key in ("dataset", "algo", "adversary", "alpha", "eps", "steps", "seeds", "seed", "batch_size", "eval_every",
                     "eval_episodes", "set", "weights_dtype", "save_critic", "profile"):
             before = saved.get(key, jsonable(getattr(TrainConfig, key)))
             if jsonable(getattr(cfg, key)) != before:
                 raise ValueError(f"--resume: {key} differs from the saved run ({before!r})")
+        # the same flags resolve through today's configs/ and dataset: an edited YAML or a rebuilt dataset
+        # would continue another run than the one config.json describes
+        now = run_record(cfg, acfg, ds)
+        for block in ("algo", "data"):
+            diff = first_difference(record.get(block, {}), now[block], block)
+            if diff is not None:
+                raise ValueError(f"--resume: {run_dir / 'config.json'}: {diff}; start a new run with another --out")
         states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))
         step = int(saved_step)
         history = [r for r in _read_jsonl(run_dir / "metrics.jsonl") if r["step"] <= step]

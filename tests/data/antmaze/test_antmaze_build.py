@@ -2,7 +2,7 @@
 CLI (an untrained policy, a few hundred steps), what the data and its metadata say, and determinism.
 
 The check that the planner steers the shipped policy to a goal needs the trained policy, and is skipped
-until assets/behaviour/antmaze/manifest.json exists."""
+until assets/behaviour/antmaze/manifest.json says its training is complete."""
 
 from __future__ import annotations
 
@@ -146,9 +146,11 @@ def test_build_refuses_bad_requests(tiny_budget: Path, tmp_path: Path) -> None:
 
 
 SHIPPED = default_asset_dir("antmaze") / "manifest.json"
+TRAINED = SHIPPED.exists() and load_manifest("antmaze").complete
+"""Checkpoints are committed while the ant trains; the planner's check waits for the final ones."""
 
 
-@pytest.mark.skipif(not SHIPPED.exists(), reason="no trained AntMaze behaviour policy shipped yet "
+@pytest.mark.skipif(not TRAINED, reason="the AntMaze behaviour policy's training is not complete "
                     "(assets/behaviour/antmaze/manifest.json); train it with `raorl behaviour train antmaze`")
 @pytest.mark.parametrize(("maze", "start", "goal"), [("umaze", (1, 3), (3, 2)), ("medium", (4, 4), (5, 6)),
                                                      ("large", (3, 4), (3, 6))])
