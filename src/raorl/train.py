@@ -32,6 +32,7 @@ from raorl.data import Batch, TransitionDataset, load
 from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import make_env, normalized_score, run_episodes
+from raorl.jsonl import append_rows, read_rows, write_rows
 from raorl.run_files import (
     AgentWeights,
     agent_path,
@@ -311,13 +312,13 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                 raise ValueError(f"--resume: {run_dir / 'config.json'}: {diff}; start a new run with another --out")
         states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))
         step = int(saved_step)
-        history = [r for r in _read_jsonl(run_dir / "metrics.jsonl") if r["step"] <= step]
-        _write_jsonl(run_dir / "metrics.jsonl", history)
+        history = [r for r in _read_metrics(run_dir / "metrics.jsonl") if r["step"] <= step]
+        write_rows(run_dir / "metrics.jsonl", history)
         log(f"resuming {run_dir} at step {step}")
     else:
         atomic_write_bytes(run_dir / "config.json", json.dumps(run_record(cfg, acfg, ds), indent=1).encode())
         # rows an interrupted start wrote before its first checkpoint would otherwise be duplicated
-        _write_jsonl(run_dir / "metrics.jsonl", [])
+        write_rows(run_dir / "metrics.jsonl", [])
 
     from tensorboardX import SummaryWriter
 
@@ -355,7 +356,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                     if m not in ("step", "seed"):
                         writer.add_scalar(f"seed{cfg.seed + k}/{m}", v, step)
             history.extend(rows)
-            _append_jsonl(run_dir / "metrics.jsonl", rows)
+            append_rows(run_dir / "metrics.jsonl", rows)
             # one atomic file holds states, keys and step, so a kill at any point leaves a consistent checkpoint
             save_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(step)))
             # for humans and `raorl sweep --status`
@@ -372,23 +373,10 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                        data_level=ds.data_level)
 
 
-def _append_jsonl(path: Path, rows: list[dict[str, Any]]) -> None:
-    with open(path, "a") as f:
-        for row in rows:
-            f.write(json.dumps(row) + "\n")
-
-
-def _write_jsonl(path: Path, rows: list[dict[str, Any]]) -> None:
-    atomic_write_bytes(path, "".join(json.dumps(r) + "\n" for r in rows).encode())
-
-
-def _read_jsonl(path: Path) -> list[dict[str, Any]]:
-    """The rows of a metrics.jsonl; a last line without its newline was cut by a kill while being appended,
-    after the last checkpoint (rows are appended before it is saved), so it is dropped, not an error."""
-    if not path.exists():
-        return []
-    lines = path.read_text().split("\n")
-    return [json.loads(line) for line in lines[:-1] if line.strip()]
+def _read_metrics(path: Path) -> list[dict[str, Any]]:
+    """The rows of a metrics.jsonl; a cut last line follows the last checkpoint (rows are appended before it is
+    saved), so dropping it loses nothing the resume does not recompute."""
+    return [row for _, row in read_rows(path)[0]]
 
 
 @dataclass
@@ -461,7 +449,7 @@ def load_run(run_dir: str | Path) -> TrainedRun:
             critic = w.critic
         per_seed.append(base.replace(actor=w.actor, critic=critic, obs_mean=w.obs_mean, obs_std=w.obs_std))
     states = jax.tree_util.tree_map(lambda *xs: np.stack(xs), *per_seed)
-    metrics = _read_jsonl(run_dir / "metrics.jsonl")
+    metrics = _read_metrics(run_dir / "metrics.jsonl")
     step = max((int(r["step"]) for r in metrics), default=int(t["steps"]))
     return TrainedRun(run_dir, config, algo, acfg, states, step, has_critic)
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from raorl.jsonl import read_rows
 from raorl.validation import READS, parse
 
 BASE_LABELS = {"rebrac": "ReBRAC", "td3bc": "TD3+BC", "iql": "IQL"}
@@ -151,14 +152,11 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
     """Read one run directory's config.json and metrics.jsonl; errors name the file and field."""
     cfg_path, metrics_path = run_dir / "config.json", run_dir / "metrics.jsonl"
     record = parse(_RunRecord, _read_json(cfg_path) if cfg is None else cfg, str(cfg_path))
+    if not metrics_path.exists():
+        raise FileNotFoundError(f"{metrics_path}: missing (every run directory has one)")
     rows = []
-    for number, line in enumerate(metrics_path.read_text().splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError as err:
-            raise ValueError(f"{metrics_path}:{number}: not a JSON object ({err.msg})") from err
+    # a run still training may have a row cut by its kill: the rows before it are the run's history
+    for number, row in read_rows(metrics_path)[0]:
         parse(_MetricsRow, row, f"{metrics_path}:{number}")
         rows.append(row)
     train = record.train

@@ -9,13 +9,13 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any, Literal
 
 from raorl.checkpoint import atomic_write_bytes
+from raorl.jsonl import append_rows, read_rows, write_rows
 from raorl.markdown import count
 from raorl.robustness.attacks import AttackConfig
 from raorl.robustness_grid import ATTACKS, DEFAULT_ATTACK_STEPS, DYNAMICS, Attack, AttackOrder, Dynamics
@@ -159,42 +159,22 @@ class RobustnessRecord:
             raise ResultsError(str(err)) from None
 
 
-def _line(record: RobustnessRecord) -> str:
-    return json.dumps(record.to_row()) + "\n"
-
-
 def append_point(path: Path, record: RobustnessRecord) -> None:
-    with open(path, "a", encoding="utf-8") as f:
-        f.write(_line(record))
-        f.flush()
-        os.fsync(f.fileno())
+    append_rows(path, [record.to_row()])
 
 
 def write_points(path: Path, records: Sequence[RobustnessRecord]) -> None:
     """Replace a points.jsonl with ``records``, atomically: an interruption leaves the old file or the new one."""
-    atomic_write_bytes(path, "".join(map(_line, records)).encode())
+    write_rows(path, [r.to_row() for r in records])
 
 
 def read_points(path: Path, repair: bool = False) -> list[RobustnessRecord]:
     """Records of a points.jsonl; a last line cut short by an interruption is skipped (and with
     ``repair`` removed from the file, so the next append starts on a fresh line)."""
-    if not path.exists():
-        return []
-    text = path.read_text(encoding="utf-8")
-    lines = text.split("\n")
-    # a complete file ends with "\n", so its last element is empty; anything else was cut mid-write
-    complete, tail = lines[:-1], lines[-1]
-    records = []
-    for number, line in enumerate(complete, start=1):
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError as err:
-            raise ResultsError(f"{path}:{number}: not a JSON object ({err.msg})") from err
-        records.append(RobustnessRecord.from_row(row, f"{path}:{number}"))
-    if tail and repair:
-        atomic_write_bytes(path, "".join(line + "\n" for line in complete).encode())
+    rows, cut = read_rows(path, error=ResultsError)
+    records = [RobustnessRecord.from_row(row, f"{path}:{number}") for number, row in rows]
+    if cut and repair:
+        write_points(path, records)
     return records
 
 
