@@ -11,9 +11,9 @@ import pytest
 from raorl.report import make_report
 
 ROOT = Path(__file__).resolve().parents[2]
-README_RESULTS = Path("results/cpu_protocol")
+README_RESULTS = Path("results/cpu_protocol_v2")
 """The protocol README's block is generated from (complete: no trial of it is still landing)."""
-COMPLETE = (Path("results/cpu_protocol"),)
+COMPLETE = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"))
 """Every protocol whose trials have all landed: its committed report must regenerate unchanged."""
 
 
