@@ -273,12 +273,17 @@ def test_data_info_shows_success_and_coverage(minari_copy, capsys: pytest.Captur
     minari_copy(ANTMAZE_ID)
     minari_copy(PEN_ID)
     assert cli.main(["data", "info", ANTMAZE_ID]) == 0
-    line = next(ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("success"))
+    out = capsys.readouterr().out.splitlines()
+    line = next(ln for ln in out if ln.startswith("success"))
+    # a return counts the steps at the goal, so no D4RL-normalised return is shown for AntMaze data
+    assert next(ln for ln in out if ln.startswith("normalised")).startswith("normalised    n/a (AntMaze data")
     ds = load(ANTMAZE_ID)
     rate, covered = success_rate(ds.rewards, ds.episode_starts), coverage(ds.observations[:, :2], GYM_FRAME)
     assert line.startswith(f"success       {100 * rate:.1f}% of episodes reach the evaluation goal")
     assert f"visit {100 * covered:.0f}% of the umaze maze's free cells" in line
-    assert not any(ln.startswith("success") for ln in describe(load(PEN_ID)).splitlines())
+    pen = describe(load(PEN_ID)).splitlines()
+    assert not any(ln.startswith("success") for ln in pen)
+    assert next(ln for ln in pen if ln.startswith("normalised")).endswith("(reference 96.2628 .. 3076.83)")
 
 
 def test_minari_antmaze_copied_elsewhere_keeps_its_family_and_conventions(minari_templates: Path,
