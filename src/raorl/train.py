@@ -305,9 +305,8 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
                 raise ValueError(f"--resume: {key} differs from the saved run ({before!r})")
         # the same flags resolve through today's configs/ and dataset: an edited YAML or a rebuilt dataset
         # would continue another run than the one config.json describes
-        now = run_record(cfg, acfg, ds)
-        for block in ("algo", "data"):
-            diff = first_difference(record.get(block, {}), now[block], block)
+        for block, now in (("algo", jsonable(acfg)), ("data", data_record(ds))):
+            diff = first_difference(record.get(block, {}), now, block)
             if diff is not None:
                 raise ValueError(f"--resume: {run_dir / 'config.json'}: {diff}; start a new run with another --out")
         states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))

@@ -422,21 +422,19 @@ def describe(ds: TransitionDataset) -> str:
     ]
     from raorl.data.antmaze.summary import coverage, frame_of, success_rate
 
-    frame = frame_of(ds.spec)
-    if frame is not None:
+    if (frame := frame_of(ds.spec)) is not None:
         # the data's episodes go on at the goal, so a return counts steps there, not D4RL's 0/1 evaluation return
         lines.append("normalised    n/a (AntMaze data: a return counts the steps spent at the goal; "
                      "the data's score is its success rate)")
+        lines.append(f"success       {100 * success_rate(ds.rewards, ds.episode_starts):.1f}% of episodes reach "
+                     f"the evaluation goal; the data visit {100 * coverage(ds.observations[:, :2], frame):.0f}% "
+                     f"of the {frame.maze.name} maze's free cells")
     elif ds.ref_min_score is not None and ds.ref_max_score is not None:
         lo, mean, hi = ds.normalized_score(np.array([s.return_min, s.return_mean, s.return_max]))
         lines.append(f"normalised    min {lo:.1f}  mean {mean:.1f}  max {hi:.1f}  "
                      f"(reference {ds.ref_min_score:g} .. {ds.ref_max_score:g})")
     else:
         lines.append("normalised    n/a (no reference scores)")
-    if frame is not None:
-        lines.append(f"success       {100 * success_rate(ds.rewards, ds.episode_starts):.1f}% of episodes reach "
-                     f"the evaluation goal; the data visit {100 * coverage(ds.observations[:, :2], frame):.0f}% "
-                     f"of the {frame.maze.name} maze's free cells")
     d = s.state_diff
     vector = np.array2string(d, precision=4, separator=", ", max_line_width=88)
     lines.append(f"state diff    mean {d.mean():.4g}  min {d.min():.4g}  max {d.max():.4g}  (mean |s' - s| per dim)")
