@@ -20,7 +20,7 @@ from typing import Annotated, Any, Union
 
 import tyro
 
-from raorl.commands.behaviour import BehaviourFinishArgs, SACConfig
+from raorl.commands.behaviour import BehaviourFinishArgs, BehaviourSelectArgs, SACConfig
 from raorl.commands.data import DataBuildArgs, DataDocArgs, DataInfoArgs, DataListArgs
 from raorl.commands.report import ReportArgs
 from raorl.commands.robustness import RobustnessArgs
@@ -100,6 +100,15 @@ def _cmd_behaviour_finish(args: BehaviourFinishArgs) -> None:
     print(f"{args.task}: behaviour training declared finished at step {manifest['finished']['step']}")
 
 
+def _cmd_behaviour_select(args: BehaviourSelectArgs) -> None:
+    from raorl.data.antmaze.selection import select_goal_reaching
+
+    if args.task != "antmaze":
+        raise ValueError(f"task {args.task!r}: only antmaze has a goal-reaching policy to select")
+    chosen = select_goal_reaching(args.episodes, args.seed)
+    print(f"antmaze: AntMaze builds roll out checkpoint step {chosen.step} (return {chosen.return_mean:.1f})")
+
+
 def _cmd_robustness(args: RobustnessArgs) -> None:
     from raorl.robustness import run_robustness_cli
 
@@ -168,6 +177,7 @@ COMMANDS: dict[str, tuple[type, Callable[[Any], None]]] = {
     "data doc": (DataDocArgs, _cmd_data_doc),
     "behaviour train": (SACConfig, _cmd_behaviour_train),
     "behaviour finish": (BehaviourFinishArgs, _cmd_behaviour_finish),
+    "behaviour select": (BehaviourSelectArgs, _cmd_behaviour_select),
 }
 """Every command: its options and the function that runs it (two words: a subcommand of a group)."""
 

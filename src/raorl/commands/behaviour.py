@@ -56,3 +56,15 @@ class BehaviourFinishArgs:
     """Task family (hopper, halfcheetah, walker2d, antmaze)."""
     reason: str
     """Why training ends here; recorded in the manifest and shown by every later `behaviour train`."""
+
+
+@dataclass(frozen=True)
+class BehaviourSelectArgs:
+    """Score the goal-reaching ant's checkpoints steered through the mazes and record which one AntMaze builds use."""
+
+    task: tyro.conf.Positional[str] = "antmaze"
+    """The goal-reaching task; only antmaze has one."""
+    episodes: int = 10
+    """Episodes per maze (umaze, medium, large) and checkpoint: random starts and goals, as a diverse build draws them."""
+    seed: int = 1
+    """Seed of the episodes' starts, goals and noise; apart from the datasets' default 0."""

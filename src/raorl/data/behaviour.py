@@ -295,7 +295,8 @@ def recipe(cfg: SACConfig) -> dict[str, Any]:
     return {k: v for k, v in dataclasses.asdict(cfg).items() if k != "state_dir"}
 
 
-def _write_manifest(asset_dir: Path, manifest: dict[str, Any]) -> None:
+def write_manifest(asset_dir: Path, manifest: dict[str, Any]) -> None:
+    """Replace ``asset_dir/manifest.json`` atomically (a killed writer leaves the old one)."""
     atomic_write_bytes(asset_dir / "manifest.json", json.dumps(manifest, indent=1).encode())
 
 
@@ -306,6 +307,10 @@ def _packaged(asset_dir: Path, family: str) -> list[str]:
 
     return packaged_checkpoints(load_manifest(family, asset_dir))
 
+
+MAZE_SELECTION_KEY = "maze_selection"
+"""Manifest field with the planner-steered maze scores of goal-reaching checkpoints (raorl.data.antmaze.selection);
+a new checkpoint drops it, since the scores no longer cover every candidate."""
 
 FINISHED_KEY = "finished"
 """Manifest field saying training was ended before ``config.total_steps`` on purpose (see finish_behaviour)."""
@@ -329,7 +334,7 @@ def finish_behaviour(task: str, reason: str, asset_dir: Path | None = None) -> d
     manifest[FINISHED_KEY] = {"step": max(c["step"] for c in manifest["checkpoints"]), "reason": reason.strip(),
                               "time": time.time()}
     manifest["packaged"] = _packaged(path.parent, task_info(task).family)
-    _write_manifest(path.parent, manifest)
+    write_manifest(path.parent, manifest)
     return manifest
 
 
@@ -393,8 +398,9 @@ def train_behaviour(cfg: SACConfig, asset_dir: Path | None = None, log: Any = pr
         ev = evaluate_actor(info.env_id, params, act_dim, cfg, cfg.eval_episodes, seed=cfg.seed + 1_000_000 + step)
         ev["normalized_mean"] = float(normalized_score(ev["return_mean"], info.ref_min, info.ref_max))
         manifest["checkpoints"] = [c for c in manifest["checkpoints"] if c["step"] != step]
+        manifest.pop(MAZE_SELECTION_KEY, None)
         manifest["checkpoints"].append({"step": step, "file": name, "sha256": sha, **ev, "time": time.time()})
-        _write_manifest(asset_dir, manifest)
+        write_manifest(asset_dir, manifest)
         log(f"[{info.family}] step {step:>8d} return {ev['return_mean']:9.1f} ± {ev['return_std']:7.1f} "
             f"(normalised {ev['normalized_mean']:6.1f})")
 
@@ -440,5 +446,5 @@ def train_behaviour(cfg: SACConfig, asset_dir: Path | None = None, log: Any = pr
     env.close()
     if step % cfg.checkpoint_every == 0:  # the last checkpoint is saved: the shipped set is final
         manifest["packaged"] = _packaged(asset_dir, info.family)
-        _write_manifest(asset_dir, manifest)
+        write_manifest(asset_dir, manifest)
     return manifest

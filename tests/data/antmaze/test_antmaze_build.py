@@ -6,7 +6,6 @@ until assets/behaviour/antmaze/manifest.json says its training is complete."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 
@@ -20,28 +19,12 @@ from raorl.data.antmaze import build as antmaze_build
 from raorl.data.antmaze.build import EpisodeTask, build_antmaze_dataset, episode_task
 from raorl.data.antmaze.planner import waypoint
 from raorl.data.antmaze.summary import relabel
-from raorl.data.behaviour import BUFFER_FILE, SACConfig, default_asset_dir, train_behaviour
+from raorl.data.behaviour import default_asset_dir
 from raorl.data.build import goal_reaching_checkpoint, list_datasets, load_manifest, packaged_checkpoints, write_datasets_doc
 from raorl.data.registry import ANTMAZE_LEVELS, REF_SCORES, antmaze_env_id
 from raorl.envs.antmaze import AntMaze
 from raorl.envs.goal_ant import GOAL_NORM, goal_input
 from raorl.envs.maze import MAZES, Frame
-
-TINY = SACConfig(task="antmaze", total_steps=200, warmup_steps=100, update_every=50, checkpoint_every=100,
-                 eval_episodes=1, state_every=100, hidden_dims=(32, 32), batch_size=32)
-
-
-@pytest.fixture(scope="module")
-def assets(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A goal-reaching behaviour folder from 200 steps of SAC, in two runs (the second resumes, on another
-    machine: without the replay buffer)."""
-    folder, state = tmp_path_factory.mktemp("antmaze_assets"), tmp_path_factory.mktemp("antmaze_state")
-    cfg = dataclasses.replace(TINY, state_dir=state)
-    train_behaviour(dataclasses.replace(cfg, total_steps=100), asset_dir=folder, log=lambda *_: None)
-    (state / BUFFER_FILE).unlink()
-    train_behaviour(cfg, asset_dir=folder, log=lambda *_: None)
-    return folder
-
 
 def test_behaviour_policy_trains_on_the_goal_reaching_ant(assets: Path) -> None:
     manifest = json.loads((assets / "manifest.json").read_text())
@@ -150,15 +133,10 @@ TRAINED = SHIPPED.exists() and load_manifest("antmaze").complete
 """Checkpoints are committed while the ant trains; the planner's check waits for the final ones."""
 
 
-FLIPS = pytest.mark.xfail(strict=True, reason="known: the best-return checkpoint (step 880,000, D4RL's expert rule) "
-                          "turns the ant over on its way in the medium and large mazes (docs/antmaze_adroit.md)")
-
-
 @pytest.mark.skipif(not TRAINED, reason="the AntMaze behaviour policy's training is not complete "
                     "(assets/behaviour/antmaze/manifest.json); train it with `raorl behaviour train antmaze`")
-@pytest.mark.parametrize(("maze", "start", "goal"), [("umaze", (1, 3), (3, 2)),
-                                                     pytest.param("medium", (4, 4), (5, 6), marks=FLIPS),
-                                                     pytest.param("large", (3, 4), (3, 6), marks=FLIPS)])
+@pytest.mark.parametrize(("maze", "start", "goal"), [("umaze", (1, 3), (3, 2)), ("medium", (4, 4), (5, 6)),
+                                                     ("large", (3, 4), (3, 6))])
 def test_planner_steers_the_shipped_policy_to_a_goal(maze: str, start: tuple, goal: tuple) -> None:
     params, _, manifest = antmaze_build.behaviour_actor(None)
     from raorl.data.behaviour import ActorPolicy

@@ -12,7 +12,8 @@ starts and goals are drawn (D4RL's maps and ``non_zero_reset``):
 * ``<maze>-diverse``: from a random free cell, commanded to a random free cell.
 
 Here the ant is the behaviour SAC actor of :mod:`raorl.data.behaviour` trained on the goal-reaching
-ant (raorl.envs.goal_ant; the best checkpoint of ``assets/behaviour/antmaze/manifest.json``), acting
+ant (raorl.envs.goal_ant; the checkpoint of ``assets/behaviour/antmaze/manifest.json`` the planner steers
+best through the mazes, raorl.data.antmaze.selection), acting
 stochastically as D4RL's rlkit policy did, plus the noise; the planner is
 :mod:`raorl.data.antmaze.planner`; the maze is D4RL's evaluation environment in D4RL's frame and
 ant model (raorl.envs.antmaze) with the episode's start and goal. Rewards are D4RL's relabelled ones
@@ -45,6 +46,7 @@ from raorl.data.build.manifest import (
     SMALL_DIVISOR,
     Checkpoint,
     goal_reaching_checkpoint,
+    goal_reaching_rule,
     load_checkpoint,
     load_manifest,
 )
@@ -145,7 +147,8 @@ def collect(level: str, params: Any, act_dim: int, hidden_dims: tuple[int, ...],
 
 
 def behaviour_actor(asset_dir: Path | None) -> tuple[Any, Checkpoint, Any]:
-    """(actor params, checkpoint, manifest) of the best shipped goal-reaching checkpoint, its sha256 checked."""
+    """(actor params, checkpoint, manifest) of the goal-reaching checkpoint the builds use
+    (:func:`raorl.data.build.manifest.goal_reaching_checkpoint`), its sha256 checked."""
     manifest = load_manifest("antmaze", asset_dir)
     best = goal_reaching_checkpoint(manifest)
     return load_checkpoint(manifest, best), best, manifest
@@ -182,7 +185,7 @@ def build_antmaze_dataset(dataset_id: str, seed: int = 0, root: Path | None = No
         "seed": seed,
         "manifest": str(manifest.path),
         "checkpoint": {"step": checkpoint.step, "file": checkpoint.file, "sha256": checkpoint.sha256,
-                       "return_mean": checkpoint.return_mean},
+                       "return_mean": checkpoint.return_mean, "rule": goal_reaching_rule(manifest)},
         "checkpoints_available": [c.step for c in manifest.checkpoints],
         "training_complete": manifest.complete,
         "success_rate": success_rate(rewards, starts),

@@ -139,7 +139,7 @@ def _antmaze_lines(present: dict, suffix: str) -> list[str]:
         "## AntMaze",
         "",
         "`raorl/antmaze/<level>" + suffix + "-v0` follow D4RL's AntMaze recipe (raorl.data.antmaze.build): one"
-        " goal-reaching SAC ant (the best checkpoint of `raorl behaviour train antmaze`) steered by a waypoint"
+        " goal-reaching SAC ant (of `raorl behaviour train antmaze`; the checkpoint `raorl behaviour select antmaze` finds the planner steers best through the mazes) steered by a waypoint"
         f" planner over the maze's cells, episodes of {EPISODE_STEPS:,} steps with N(0, {ACTION_NOISE}^2) action"
         " noise, umaze from its"
         " fixed start to its fixed goal, play between D4RL's hand-picked goal cells, diverse between random"

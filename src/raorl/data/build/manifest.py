@@ -9,9 +9,9 @@ from pathlib import Path
 from typing import Annotated, Any
 
 from raorl.checkpoint import file_sha256, load_params
-from raorl.data.behaviour import default_asset_dir
+from raorl.data.behaviour import MAZE_SELECTION_KEY, default_asset_dir
 from raorl.data.registry import LEVELS
-from raorl.validation import READS, AtLeastOne, NonEmpty, parse
+from raorl.validation import READS, AtLeastOne, NonEmpty, UnitInterval, parse
 
 FULL_STEPS = 1_000_000
 """Step budget of one single-policy dataset, MuJoCo or AntMaze (D4RL's ``--num_data`` / ``--num_samples``)."""
@@ -36,6 +36,25 @@ class Checkpoint:
 
 
 @dataclass(frozen=True)
+class MazeScore:
+    """How one goal-reaching checkpoint fares steered through the mazes (raorl.data.antmaze.selection)."""
+
+    __pydantic_config__ = READS
+
+    step: int
+    """The checkpoint's step."""
+    success: Annotated[dict[str, UnitInterval], NonEmpty]
+    """Per maze, the fraction of episodes that reached their commanded goal."""
+    upright: Annotated[dict[str, UnitInterval], NonEmpty]
+    """Per maze, the fraction of episodes that ended with the ant on its feet."""
+
+    @property
+    def key(self) -> tuple[float, float]:
+        """What the selection maximises: mean success over the mazes, then mean upright."""
+        return (sum(self.success.values()) / len(self.success), sum(self.upright.values()) / len(self.upright))
+
+
+@dataclass(frozen=True)
 class BehaviourManifest:
     """The parts of ``manifest.json`` (written by :func:`raorl.data.behaviour.train_behaviour`) the builder needs."""
 
@@ -57,6 +76,8 @@ class BehaviourManifest:
     """Saved actors, sorted by step."""
     finished: bool = False
     """Training was declared final before total_steps (``raorl behaviour finish``)."""
+    maze_scores: tuple[MazeScore, ...] = ()
+    """Planner-steered maze scores of some checkpoints (``raorl behaviour select antmaze``); empty before."""
 
     @property
     def complete(self) -> bool:
@@ -76,6 +97,13 @@ class _TrainingRecord:
 
 
 @dataclass(frozen=True)
+class _MazeSelectionRecord:
+    __pydantic_config__ = READS
+
+    scores: tuple[MazeScore, ...]
+
+
+@dataclass(frozen=True)
 class _ManifestFile:
     """manifest.json as the builder reads it (the trainer writes more, for people and for itself)."""
 
@@ -87,6 +115,8 @@ class _ManifestFile:
     checkpoints: Annotated[tuple[Checkpoint, ...], NonEmpty]
     finished: Any = None
     """The ``raorl.data.behaviour.FINISHED_KEY`` entry ``raorl behaviour finish`` sets (the step and the reason)."""
+    maze_selection: _MazeSelectionRecord | None = None
+    """The ``MAZE_SELECTION_KEY`` block ``raorl behaviour select`` writes."""
 
 
 def load_manifest(family: str, asset_dir: Path | None = None) -> BehaviourManifest:
@@ -112,6 +142,7 @@ def load_manifest(family: str, asset_dir: Path | None = None) -> BehaviourManife
         total_steps=record.config.total_steps,
         checkpoints=tuple(sorted(record.checkpoints, key=lambda c: c.step)),
         finished=bool(record.finished),
+        maze_scores=record.maze_selection.scores if record.maze_selection else (),
     )
 
 
@@ -143,9 +174,26 @@ class Segment:
 
 
 def goal_reaching_checkpoint(manifest: BehaviourManifest) -> Checkpoint:
-    """The actor every AntMaze level rolls out (raorl.data.antmaze.build): the best-evaluated checkpoint,
-    D4RL's expert rule (:func:`select_policies`)."""
-    return select_policies(manifest.checkpoints)[1]
+    """The actor every AntMaze level rolls out (raorl.data.antmaze.build).
+
+    Once the manifest holds maze scores (``raorl behaviour select antmaze``): the scored checkpoint that
+    reaches its commanded goals most often, steered by the planner through the mazes, then the one that
+    ends upright most often, then the higher open-arena return. Before: the best open-arena return, D4RL's
+    expert rule (:func:`select_policies`), which can pick an ant that turns over in the larger mazes.
+    """
+    if not manifest.maze_scores:
+        return select_policies(manifest.checkpoints)[1]
+    by_step = {c.step: c for c in manifest.checkpoints}
+    missing = [s.step for s in manifest.maze_scores if s.step not in by_step]
+    if missing:
+        raise ValueError(f"{manifest.path}: field {MAZE_SELECTION_KEY} scores steps {missing} that field checkpoints lacks")
+    best = max(manifest.maze_scores, key=lambda s: (*s.key, by_step[s.step].return_mean, -s.step))
+    return by_step[best.step]
+
+
+def goal_reaching_rule(manifest: BehaviourManifest) -> str:
+    """Which rule :func:`goal_reaching_checkpoint` applied (a dataset's metadata records it)."""
+    return "maze success (raorl behaviour select)" if manifest.maze_scores else "open-arena return (D4RL's expert rule)"
 
 
 def packaged_checkpoints(manifest: BehaviourManifest) -> list[str]:
