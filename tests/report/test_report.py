@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from raorl import cli
 from raorl.markdown import fmt
 from raorl.report import make_report, task_of
 from raorl.report.paper import paper_results
@@ -323,6 +324,21 @@ def test_readme_block_is_replaced_and_the_rest_kept(results: Path, tmp_path: Pat
     assert "(sweep/report/robustness/hopper-medium-expert-v0.png)" in block
     make_report(results, readme=readme)
     assert readme.read_text() == text  # regenerating changes nothing
+
+
+def test_a_named_block_leaves_the_other_blocks_alone(results: Path, tmp_path: Path) -> None:
+    readme = tmp_path / "README.md"
+    readme.write_text("<!-- raorl report: start -->\nmujoco\n<!-- raorl report: end -->\n\n"
+                      "<!-- raorl report antmaze: start -->\nold\n<!-- raorl report antmaze: end -->\n")
+    make_report(results, readme=readme, block="antmaze")
+    text = readme.read_text()
+    assert text.startswith("<!-- raorl report: start -->\nmujoco\n<!-- raorl report: end -->\n")
+    named = text[text.index("antmaze: start -->"):]
+    assert "stale table" not in named and "--readme " + str(readme) + " --block antmaze` from" in named
+    assert "\n### Table 1: final normalised score\n" in named
+    assert cli.main(["report", str(results), "--readme", str(readme), "--block", "other"]) == 2  # no such markers
+    with pytest.raises(ValueError, match="give a plain name"):
+        make_report(results, readme=readme, block="a:b")
 
 
 def test_readme_without_markers_is_an_error(results: Path, tmp_path: Path) -> None:

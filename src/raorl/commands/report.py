@@ -20,3 +20,6 @@ class ReportArgs:
     """Also rewrite the block between the lines `<!-- raorl report: start -->` and
     `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the sweep's progress, the
     claims, Table 1, the ablations, the compute and the attack tables; the rest of the file is kept."""
+    block: str | None = None
+    """With --readme: rewrite the block between `<!-- raorl report BLOCK: start -->` and
+    `<!-- raorl report BLOCK: end -->` instead, so one file can hold the blocks of several sweeps."""
