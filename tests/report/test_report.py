@@ -329,7 +329,7 @@ def test_readme_block_is_replaced_and_the_rest_kept(results: Path, tmp_path: Pat
 def test_a_named_block_leaves_the_other_blocks_alone(results: Path, tmp_path: Path) -> None:
     readme = tmp_path / "README.md"
     readme.write_text("<!-- raorl report: start -->\nmujoco\n<!-- raorl report: end -->\n\n"
-                      "<!-- raorl report antmaze: start -->\nold\n<!-- raorl report antmaze: end -->\n")
+                      "<!-- raorl report antmaze: start -->\nstale table\n<!-- raorl report antmaze: end -->\n")
     make_report(results, readme=readme, block="antmaze")
     text = readme.read_text()
     assert text.startswith("<!-- raorl report: start -->\nmujoco\n<!-- raorl report: end -->\n")
