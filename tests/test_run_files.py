@@ -13,7 +13,7 @@ import pytest
 from raorl import algos
 from raorl.export import NumpyActor, export_run
 from raorl.robustness import evaluate_robustness, load_agents
-from raorl.run_files import AgentWeights, agent_path, as_stored, load_agent, save_agent
+from raorl.run_files import AgentWeights, agent_files, agent_path, as_stored, legacy_actor_path, load_agent, save_agent
 from raorl.train import TrainConfig, evaluate_run, load_run, train
 
 TINY = ("hidden_dims=[32,32]",)
@@ -112,6 +112,13 @@ def test_agent_file_round_trip_and_errors(tmp_path: Path) -> None:
         load_agent(path)
     with pytest.raises(FileNotFoundError, match="missing.safetensors"):
         load_agent(tmp_path / "missing.safetensors")
+
+
+def test_agent_files_lists_both_layouts(tmp_path: Path) -> None:
+    for path in (agent_path(tmp_path, 1), legacy_actor_path(tmp_path, 0), agent_path(tmp_path, 0),
+                 tmp_path / "agent_seed0.json", tmp_path / "critic_seed0.safetensors"):
+        path.touch()
+    assert agent_files(tmp_path) == sorted([agent_path(tmp_path, 0), agent_path(tmp_path, 1), legacy_actor_path(tmp_path, 0)])
 
 
 def test_wrong_network_in_agent_file_is_named(trained: Path, tmp_path: Path) -> None:

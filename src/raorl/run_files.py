@@ -32,13 +32,19 @@ FORMAT = "raorl-agent-1"
 """Written into every agent file's metadata; readers reject other formats by name."""
 
 
-def agent_path(run_dir: str | Path, seed: int) -> Path:
+def agent_path(run_dir: str | Path, seed: int | str) -> Path:
     return Path(run_dir) / f"agent_seed{seed}.safetensors"
 
 
-def legacy_actor_path(run_dir: str | Path, seed: int) -> Path:
+def legacy_actor_path(run_dir: str | Path, seed: int | str) -> Path:
     """The earlier layout's weights file: float32 actor parameters only (no critic, no observation transform)."""
     return Path(run_dir) / f"actor_seed{seed}.safetensors"
+
+
+def agent_files(run_dir: str | Path) -> list[Path]:
+    """Every seed's weights file in ``run_dir``, either layout, sorted."""
+    run_dir = Path(run_dir)
+    return sorted([*run_dir.glob(agent_path("", "*").name), *run_dir.glob(legacy_actor_path("", "*").name)])
 
 
 def read_agent(run_dir: str | Path, seed: int, config: dict[str, Any], normalize_states: bool) -> AgentWeights:

@@ -35,6 +35,7 @@ from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.jsonl import append_rows, read_rows, write_rows
 from raorl.run_files import (
     AgentWeights,
+    agent_files,
     agent_path,
     as_stored,
     legacy_actor_path,
@@ -277,7 +278,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         raise FileExistsError(f"{run_dir} already holds a run; pass --resume to continue it or choose another --out")
     if not cfg.resume:
         # a finished run may travel without checkpoint/ (committed results do): never train over its agents
-        trained = sorted(run_dir.glob("agent_seed*.safetensors")) + sorted(run_dir.glob("actor_seed*.safetensors"))
+        trained = agent_files(run_dir)
         if trained:
             raise FileExistsError(f"{trained[0]}: {run_dir} already holds trained agents; choose another --out")
 
