@@ -35,7 +35,9 @@ from raorl.sweep import (
     sweep_status,
     trial_dir,
     trial_lock,
+    trial_status,
 )
+from raorl.train import TrainingDiverged
 
 TINY_NET = '["hidden_dims=[32,32]"]'
 
@@ -365,6 +367,29 @@ def test_done_marker_of_another_config_is_an_error(tmp_path: Path, hopper_hdf5: 
     with pytest.raises(ValueError, match=r"DONE: field train\.steps is 999 but the spec says 200"):
         run_trial(trial, tmp_path / "out", log=lambda _: None)
     assert (run_dir / "ERROR").exists()
+
+
+def test_a_diverged_trial_is_not_retried(tmp_path: Path, hopper_hdf5: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    trial = expand_grid(load_sweep_spec(tiny_spec(tmp_path, hopper_hdf5)))[0]
+    calls: list[int] = []
+
+    def diverge(cfg, log, progress):  # noqa: ANN001, ANN202
+        calls.append(1)
+        raise TrainingDiverged("non-finite critic_loss between steps 100 and 200")
+
+    monkeypatch.setattr("raorl.sweep.trial.train", diverge)
+    with pytest.raises(TrainingDiverged, match="steps 100 and 200"):
+        run_trial(trial, tmp_path / "out", log=lambda _: None)
+    run_dir = trial_dir(tmp_path / "out", trial.name)
+    assert "steps 100 and 200" in (run_dir / "DIVERGED").read_text() and (run_dir / "ERROR").exists()
+    assert trial_status(trial, tmp_path / "out").state == "diverged"
+    with pytest.raises(TrainingDiverged, match=r"DIVERGED: an earlier attempt diverged .*delete the file to retry"):
+        run_trial(trial, tmp_path / "out", log=lambda _: None)
+    assert calls == [1]  # the rerun did not train
+    (run_dir / "DIVERGED").unlink()
+    with pytest.raises(TrainingDiverged):
+        run_trial(trial, tmp_path / "out", log=lambda _: None)
+    assert calls == [1, 1]
 
 
 # --------------------------------------------------------------------------- running, interrupting, resuming

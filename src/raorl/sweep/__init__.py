@@ -49,11 +49,11 @@ from raorl.sweep.spec import (
     shipped_specs,
     spec_record,
 )
-from raorl.sweep.status import DONE_FILE, ERROR_FILE, TrialStatus, format_status, read_done, sweep_status, trial_dir, trial_status
+from raorl.sweep.status import DIVERGED_FILE, DONE_FILE, ERROR_FILE, TrialStatus, format_status, read_done, sweep_status, trial_dir, trial_status
 from raorl.sweep.trial import run_trial
 
 __all__ = [
-    "DONE_FILE", "ERROR_FILE", "LOCK_FILE", "PASSED_ENV_VARS", "SHARED_FIELDS", "SINGLE_THREAD_XLA_FLAGS", "SPEC_FILE",
+    "DIVERGED_FILE", "DONE_FILE", "ERROR_FILE", "LOCK_FILE", "PASSED_ENV_VARS", "SHARED_FIELDS", "SINGLE_THREAD_XLA_FLAGS", "SPEC_FILE",
     "GridSpec", "RobustnessSpec", "SweepArgs", "SweepResult", "SweepSpec", "Trial", "TrialBusy", "TrialStatus",
     "expand_grid", "format_status", "load_sweep_spec", "lock_holder", "read_done", "resolve_spec_path", "run_sweep",
     "run_sweep_cli", "run_trial", "seed_groups", "seed_range", "select_trials", "shipped_specs", "spec_record",

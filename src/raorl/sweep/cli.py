@@ -8,7 +8,7 @@ from raorl.commands.sweep import SweepArgs
 from raorl.sweep.grid import expand_grid
 from raorl.sweep.run import run_sweep
 from raorl.sweep.spec import load_sweep_spec
-from raorl.sweep.status import ERROR_FILE, format_status, sweep_status
+from raorl.sweep.status import DIVERGED_FILE, ERROR_FILE, format_status, sweep_status
 from raorl.sweep.trial import Log
 
 
@@ -26,5 +26,6 @@ def run_sweep_cli(args: SweepArgs, log: Log = print) -> list[str]:
     lines.append(f"results: {result.out_dir / 'trials'}; tables: raorl report {result.out_dir}")
     if result.failed:
         raise RuntimeError(f"{len(result.failed)} of {len(trials)} trials failed ({', '.join(result.failed)}); "
-                           f"tracebacks in each trial's {ERROR_FILE}; rerun the same command to retry")
+                           f"tracebacks in each trial's {ERROR_FILE}; rerun the same command to retry (a trial "
+                           f"whose training diverged stays refused until its {DIVERGED_FILE} file is deleted)")
     return lines

@@ -15,6 +15,10 @@ from raorl.sweep.lock import lock_holder
 DONE_FILE = "DONE"
 """Written when a trial's training ends (JSON: final scores, the train config, the worker that ran it);
 each finished robustness sweep is recorded in it."""
+DIVERGED_FILE = "DIVERGED"
+"""Written when a trial's training diverged (a NaN or infinite loss), with the message. Training resumes from
+the last good checkpoint deterministically, so a rerun would diverge again: the sweep refuses the trial
+until the file is deleted (after a change that makes the retry worth it)."""
 ERROR_FILE = "ERROR"
 """The traceback of a trial's last failed attempt (a rerun retries it)."""
 
@@ -25,10 +29,11 @@ class TrialStatus:
 
     name: str
     """Trial name."""
-    state: Literal["done", "robustness", "running", "partial", "failed", "pending"]
+    state: Literal["done", "robustness", "running", "partial", "diverged", "failed", "pending"]
     """done: trained and evaluated; robustness: trained, robustness missing; running: a live process
-    holds its lock; partial: checkpoint at `step`; failed: the last attempt raised (see its
-    ERROR file; a rerun retries); pending: not started."""
+    holds its lock; partial: checkpoint at `step`; diverged: training hit a NaN after `step` (its DIVERGED
+    file; a rerun refuses it); failed: the last attempt raised (see its ERROR file; a rerun retries);
+    pending: not started."""
     step: int
     """Updates done (per seed): from DONE, else from the last checkpoint."""
     steps: int
@@ -72,6 +77,8 @@ def trial_status(trial: Trial, out_dir: str | Path) -> TrialStatus:
         return TrialStatus(trial.name, "running", step, steps)
     if marker is not None:
         return TrialStatus(trial.name, "robustness", step, steps)
+    if (run_dir / DIVERGED_FILE).exists():
+        return TrialStatus(trial.name, "diverged", step, steps)
     if (run_dir / ERROR_FILE).exists():
         return TrialStatus(trial.name, "failed", step, steps)
     return TrialStatus(trial.name, "partial" if meta.exists() else "pending", step, steps)
@@ -84,12 +91,12 @@ def sweep_status(trials: Iterable[Trial], out_dir: str | Path) -> list[TrialStat
 
 def format_status(status: list[TrialStatus]) -> list[str]:
     """One summary line, then one line per trial that is not done."""
-    states = ("robustness", "running", "partial", "failed", "pending")
+    states = ("robustness", "running", "partial", "diverged", "failed", "pending")
     counts = [(state, sum(t.state == state for t in status)) for state in states]
     done = sum(t.state == "done" for t in status)
     lines = [", ".join([f"{done}/{len(status)} trials done", *(f"{n} {state}" for state, n in counts if n)])]
     for t in status:
-        if t.state in ("running", "partial", "failed"):
+        if t.state in ("running", "partial", "diverged", "failed"):
             lines.append(f"  {t.state:10s} {t.name} (step {t.step}/{t.steps})")
         elif t.state != "done":
             lines.append(f"  {t.state:10s} {t.name}")

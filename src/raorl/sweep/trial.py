@@ -15,8 +15,8 @@ from raorl.checkpoint import atomic_write_bytes
 from raorl.sweep.grid import Trial
 from raorl.sweep.lock import trial_lock
 from raorl.sweep.spec import RobustnessSpec
-from raorl.sweep.status import DONE_FILE, ERROR_FILE, read_done, trial_dir, write_done
-from raorl.train import STATE_FILE, train, train_record
+from raorl.sweep.status import DIVERGED_FILE, DONE_FILE, ERROR_FILE, read_done, trial_dir, write_done
+from raorl.train import STATE_FILE, TrainingDiverged, train, train_record
 
 Log = Callable[[str], None]
 
@@ -45,11 +45,19 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
                 raise ValueError(f"{done_path}: field train.{changed[0]} is {marker['train'].get(changed[0])!r} but "
                                  f"the spec says {wanted[changed[0]]!r}; use another output directory")
         else:
+            diverged = run_dir / DIVERGED_FILE
+            if diverged.exists():
+                raise TrainingDiverged(f"{diverged}: an earlier attempt diverged ({diverged.read_text().strip()}); "
+                                       "a retry from the same checkpoint would diverge again; delete the file to retry")
             resume = (run_dir / "checkpoint" / STATE_FILE).exists()
             t0 = time.time()
             cfg = dataclasses.replace(trial.train, out=run_dir, resume=resume)
             log(f"{'resuming' if resume else 'starting'} {trial.name}")
-            result = train(cfg, log=lambda msg: log(f"{trial.name}: {msg}"), progress=False)
+            try:
+                result = train(cfg, log=lambda msg: log(f"{trial.name}: {msg}"), progress=False)
+            except TrainingDiverged as err:
+                atomic_write_bytes(diverged, f"{err}\n".encode())
+                raise
             marker = {
                 "name": trial.name, "step": result.step, "seeds": list(range(cfg.seed, cfg.seed + cfg.seeds)),
                 "scores": [float(s) for s in result.scores], "score_mean": float(result.scores.mean()),
