@@ -20,7 +20,7 @@ from raorl import stats
 from raorl.markdown import count, table
 from raorl.report.learned import MIN_SEEDS, Learned, below_data
 from raorl.report.runs import Method, Run
-from raorl.report.scores import Score, dataset_order, method_order
+from raorl.report.scores import Score, dataset_order
 from raorl.report.tables import ATTACK_NAMES, SeedKey, robustness_curves
 
 COMPARED = (("RAORL", "ReBRAC"), ("IQL+RA", "IQL"), ("TD3+BC+RA", "TD3+BC"))

@@ -67,6 +67,10 @@ class Run:
     data_level: float | None = None
     """The training data's own level in normalised-score units (config.json's data.level); None where the run
     predates that record (``raorl upgrade`` adds it) or the data have no reference scores."""
+    gamma: float | None = None
+    """The discount the algorithm used (config.json's algo.gamma)."""
+    alpha: float | None = None
+    """The adversary's resolved alpha (config.json's algo.adversary.alpha), whether or not it was on."""
 
     @property
     def by_seed(self) -> dict[int, list[dict[str, Any]]]:
@@ -114,10 +118,19 @@ class _TrainRecord:
 
 
 @dataclass(frozen=True)
+class _AdversaryRecord:
+    __pydantic_config__ = READS
+
+    alpha: float
+
+
+@dataclass(frozen=True)
 class _AlgoRecord:
     __pydantic_config__ = READS
 
     batch_size: int
+    gamma: float | None = None
+    adversary: _AdversaryRecord | None = None
 
 
 @dataclass(frozen=True)
@@ -163,7 +176,8 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
     method = Method(algo=train.algo, adversary=train.adversary, eps=train.eps, alpha=train.alpha, overrides=train.set)
     return Run(run_dir=run_dir, dataset=record.dataset, method=method, steps=train.steps,
                batch_size=record.algo.batch_size, history=tuple(rows),
-               data_level=None if record.data is None else record.data.level)
+               data_level=None if record.data is None else record.data.level, gamma=record.algo.gamma,
+               alpha=None if record.algo.adversary is None else record.algo.adversary.alpha)
 
 
 def find_runs(results_dir: Path) -> list[Run]:
