@@ -34,7 +34,7 @@ from raorl.data.registry import (
     antmaze_dataset_ids,
     local_dataset_ids,
 )
-from raorl.data.spec import DatasetSpec, parse_local_id
+from raorl.data.spec import parse_local_id
 
 __all__ = ["Batch", "DatasetError", "DatasetStats", "TransitionDataset", "describe", "known_ids", "load"]
 

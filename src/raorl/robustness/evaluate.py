@@ -7,7 +7,6 @@ import os
 from collections.abc import Iterable, Sequence
 from functools import partial
 from pathlib import Path
-from typing import Any
 
 import jax
 from tqdm import tqdm
