@@ -64,7 +64,8 @@ class BehaviourSelectArgs:
 
     task: tyro.conf.Positional[str] = "antmaze"
     """The goal-reaching task; only antmaze has one."""
-    episodes: int = 10
-    """Episodes per maze (umaze, medium, large) and checkpoint: random starts and goals, as a diverse build draws them."""
+    episodes: int = 20
+    """Episodes per maze (umaze, medium, large) and checkpoint: random starts and goals, as a diverse build draws
+    them. The shipped manifest's scores used 20 (and seed 1): other settings score afresh."""
     seed: int = 1
     """Seed of the episodes' starts, goals and noise; apart from the datasets' default 0."""
