@@ -139,3 +139,24 @@ def test_a_new_checkpoint_drops_the_scores(trained: tuple[Path, Path], tiny_sac:
     manifest = load_manifest("antmaze", assets)
     assert manifest.checkpoints[-1].step == 300 and not manifest.maze_scores
     assert MAZE_SELECTION_KEY not in json.loads((assets / "manifest.json").read_text())
+
+
+def test_the_default_settings_keep_the_shipped_scores(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """`raorl behaviour select antmaze` with its defaults on the shipped manifest rescores nothing and keeps
+    its choice."""
+    from raorl.commands.behaviour import BehaviourSelectArgs
+    from raorl.data.behaviour import default_asset_dir
+
+    shipped = load_manifest("antmaze")
+    if not shipped.maze_scores:
+        pytest.skip("the shipped manifest has no maze scores yet")
+    folder = shutil.copytree(default_asset_dir("antmaze"), tmp_path / "antmaze")
+
+    def refuse(*_):  # noqa: ANN002, ANN202
+        raise AssertionError("rescored a checkpoint")
+
+    monkeypatch.setattr(selection, "score_checkpoint", refuse)
+    args = BehaviourSelectArgs()
+    chosen = select_goal_reaching(args.episodes, args.seed, asset_dir=folder, log=lambda _: None)
+    assert chosen == goal_reaching_checkpoint(shipped)
+    assert (folder / "manifest.json").read_text() == shipped.path.read_text()
