@@ -80,6 +80,17 @@ def file_sha256(path: str | Path) -> str:
     return h.hexdigest()
 
 
+def params_digest(tree: Any) -> str:
+    """sha256 over every array leaf of ``tree`` (its path, dtype, shape and bytes, in the tree's order): the
+    same weights give the same digest wherever they were loaded from."""
+    digest = hashlib.sha256()
+    for path, leaf in jax.tree_util.tree_flatten_with_path(tree)[0]:
+        array = np.ascontiguousarray(np.asarray(leaf))
+        digest.update(f"{jax.tree_util.keystr(path)}|{array.dtype.str}|{array.shape}|".encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
+
+
 def save_state(path: str | Path, state: Any) -> None:
     """Serialise any pytree of arrays (a train state, optimiser state, PRNG keys) with msgpack."""
     state = jax.device_get(state)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 from functools import partial
 from pathlib import Path
@@ -373,6 +374,36 @@ def test_redo_recomputes_this_sweeps_points_and_keeps_the_others(agent: Agent, t
     assert sorted(load_results([out]), key=lambda r: r.condition.perturbation) == gravity + mass
 
 
+def test_points_of_replaced_weights_are_recomputed(agent: Agent, tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "robust"
+    sweep = dict(dynamics="gravity", ratios=[0.5, 1.5], episodes=1, seed=0, max_episode_steps=10, progress=False,
+                 out_dir=out)
+    first = evaluate_robustness([dataclasses.replace(agent, weights_id="a")], **sweep)
+    assert [r.weights_id for r in first] == ["a", "a"]
+    computed: list[float] = []
+    real = rb.evaluate_point
+    monkeypatch.setattr(rb.evaluate, "evaluate_point",
+                        lambda a, c, *args: computed.append(c.gravity_ratio) or real(a, c, *args))
+    evaluate_robustness([dataclasses.replace(agent, weights_id="a")], **sweep)
+    evaluate_robustness([agent], **sweep)  # weights unknown (None): the points stand
+    assert computed == []
+    # the run was trained again: same run_dir and seed, other weights
+    other = dataclasses.replace(tiny_agent("runs/tiny", 1), seed=agent.seed, weights_id="b")
+    again = evaluate_robustness([other], **sweep)
+    assert computed == [0.5, 1.5] and [r.weights_id for r in again] == ["b", "b"]
+    assert load_results([out]) == again and len((out / "points.jsonl").read_text().splitlines()) == 2
+
+
+def test_the_weights_digest_sees_values_dtypes_and_not_key_order() -> None:
+    from raorl.checkpoint import params_digest
+
+    tree = {"a": np.arange(3, dtype=np.float32), "b": {"c": np.ones((2, 2), np.float16)}}
+    assert params_digest(tree) == params_digest({"b": {"c": np.ones((2, 2), np.float16)}, "a": np.arange(3.0).astype(np.float32)})
+    assert params_digest(tree) != params_digest({**tree, "a": np.array([0, 1, 3], np.float32)})
+    assert params_digest(tree) != params_digest({**tree, "a": np.arange(3, dtype=np.float64)})  # dtype counts
+
+
 @pytest.mark.slow  # spawning two workers that import jax and MuJoCo takes ~15 s on a busy machine
 def test_parallel_workers_match_the_serial_evaluation(tmp_path: Path) -> None:
     agents = [tiny_agent("runs/tiny", 0), tiny_agent("runs/tiny", 1)]
@@ -393,6 +424,8 @@ def test_cli_evaluates_a_trained_run(hopper_hdf5: Path, tmp_path: Path, capsys: 
                             batch_size=16, seeds=2, set=("hidden_dims=[16,16]",)), progress=False).run_dir
     agents = rb.load_agents(run)
     assert [a.seed for a in agents] == [0, 1] and agents[0].env_id == ENV
+    assert agents[0].weights_id != agents[1].weights_id
+    assert [a.weights_id for a in rb.load_agents(run)] == [a.weights_id for a in agents]  # the files decide it
     out = tmp_path / "robust"
     rc = main(["robustness", str(run), "--attack", "min_q", "--eps", "0", "0.05", "--episodes", "1",
                "--out", str(out)])
@@ -401,6 +434,7 @@ def test_cli_evaluates_a_trained_run(hopper_hdf5: Path, tmp_path: Path, capsys: 
     assert "normalised score" in printed and str(out / "robustness.png") in printed
     records = load_results([out])
     assert sorted((r.seed, r.condition.eps) for r in records) == [(0, 0.0), (0, 0.05), (1, 0.0), (1, 0.05)]
+    assert {(r.seed, r.weights_id) for r in records} == {(a.seed, a.weights_id) for a in agents}
     # eps = 0 is the run's own clean evaluation
     clean = run_episodes(partial(gym.make, ENV), jax.jit(agents[1].act), 1, 0).returns
     assert [r.returns for r in records if (r.seed, r.condition.eps) == (1, 0.0)] == [tuple(clean)]

@@ -10,6 +10,8 @@ from pathlib import Path
 import jax
 import numpy as np
 
+from raorl.checkpoint import params_digest
+
 
 @dataclass(frozen=True, eq=False)
 class Agent:
@@ -36,6 +38,9 @@ class Agent:
     """(obs_dim,) the training dataset's raw state std: the per-dimension scale of the attack ball."""
     run_dir: str
     """Run directory the agent was loaded from; with ``seed`` it identifies the agent in results."""
+    weights_id: str | None = None
+    """Digest of the weights (:func:`raorl.checkpoint.params_digest`); result points record it, so a resumed
+    evaluation recomputes the points of an agent whose weights have been replaced. None: unknown (never stale)."""
 
 
 AgentLoader = Callable[[str, int], Agent]
@@ -62,6 +67,8 @@ def load_agents(run_dir: str | Path) -> list[Agent]:
             q=partial(run.algo.q_value, state, cfg=run.acfg) if run.has_critic else None,
             env_id=config["env_id"], ref_min=config["ref_min_score"], ref_max=config["ref_max_score"],
             obs_std=obs_std, run_dir=str(run_dir),
+            weights_id=params_digest((state.actor, state.critic if run.has_critic else None, state.obs_mean,
+                                      state.obs_std)),
         ))
     return agents
 

@@ -74,7 +74,7 @@ def evaluate_point(agent: Agent, condition: Condition, episodes: int, seed: int,
         condition=condition, episodes=episodes, eval_seed=seed, max_episode_steps=max_episode_steps,
         returns=tuple(float(r) for r in stats.returns),
         return_mean=float(stats.returns.mean()), return_std=float(stats.returns.std()),
-        score_mean=float(scores.mean()), score_std=float(scores.std()),
+        score_mean=float(scores.mean()), score_std=float(scores.std()), weights_id=agent.weights_id,
     )
 
 
@@ -113,7 +113,7 @@ def evaluate_robustness(
     Give ``attack`` (with ``eps``, default :data:`DEFAULT_EPS`) or ``dynamics`` (with ``ratios``,
     default :data:`DEFAULT_RATIOS`). Each finished point is appended to ``out_dir/points.jsonl``;
     points already there (same run_dir, seed, condition, episodes, seed, max_episode_steps) are
-    not recomputed. At the end ``results.json`` and ``results.csv`` are rewritten with every point
+    not recomputed, unless they record other weights than the agent's (a retrained run), which replace them. At the end ``results.json`` and ``results.csv`` are rewritten with every point
     in the directory (so several sweeps may share one directory). ``workers > 1`` evaluates points
     in spawned processes, which rebuild each agent with ``loader(run_dir, seed)``. ``redo`` first
     removes this sweep's points from ``points.jsonl`` (the directory's other points stay) and computes
@@ -133,9 +133,11 @@ def evaluate_robustness(
     done = {r.key: r for r in read_points(points_path, repair=True)}
     pairs = [(agent, condition) for agent in agents for condition in conditions]
     keys = [(_relative(a.run_dir, out_dir), int(a.seed), c, episodes, seed, max_episode_steps) for a, c in pairs]
-    if redo and any(k in done for k in keys):
-        for k in keys:
-            done.pop(k, None)
+    # redo: every point of this sweep; otherwise the points of agents whose weights were replaced since
+    drop = [k for (agent, _), k in zip(pairs, keys) if k in done and (redo or done[k].stale_for(agent.weights_id))]
+    if drop:
+        for k in drop:
+            del done[k]
         write_points(points_path, list(done.values()))
     todo = [pair for pair, key in zip(pairs, keys) if key not in done]
 

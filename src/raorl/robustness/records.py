@@ -133,11 +133,18 @@ class RobustnessRecord:
     score_mean: float
     """Mean D4RL-normalised score of the episodes."""
     score_std: float
+    weights_id: str | None = None
+    """Digest of the agent's weights (Agent.weights_id); None in points written before it was recorded."""
 
     @property
     def key(self) -> tuple[Any, ...]:
-        """What makes two records the same point: a restart skips a point whose key is on disk."""
+        """What makes two records the same point: a restart skips a point whose key is on disk (unless the agent's
+        weights have changed since, :meth:`stale_for`)."""
         return (self.run_dir, self.seed, self.condition, self.episodes, self.eval_seed, self.max_episode_steps)
+
+    def stale_for(self, weights_id: str | None) -> bool:
+        """Whether this point was computed with other weights than ``weights_id`` (unknown on either side: no)."""
+        return self.weights_id is not None and weights_id is not None and self.weights_id != weights_id
 
     def to_row(self) -> dict[str, Any]:
         """A flat dict (condition fields inlined, the derived magnitude added) for JSON and CSV."""
