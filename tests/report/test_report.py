@@ -336,6 +336,11 @@ def test_a_named_block_leaves_the_other_blocks_alone(results: Path, tmp_path: Pa
     named = text[text.index("antmaze: start -->"):]
     assert "stale table" not in named and "--readme " + str(readme) + " --block antmaze` from" in named
     assert "\n### Table 1: final normalised score\n" in named
+    assert "Figures (learning curves; robustness under attack and changed mass and friction): [" in named
+    for path in [*results.rglob("points.jsonl"), *results.rglob("results.json")]:
+        path.unlink()  # a sweep without robustness results: the block promises no such figures
+    make_report(results, readme=readme, block="antmaze")
+    assert "Figures (learning curves): [" in readme.read_text()
     assert cli.main(["report", str(results), "--readme", str(readme), "--block", "other"]) == 2  # no such markers
     with pytest.raises(ValueError, match="give a plain name"):
         make_report(results, readme=readme, block="a:b")
