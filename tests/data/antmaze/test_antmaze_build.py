@@ -17,7 +17,7 @@ from raorl import cli
 from raorl.data import load
 from raorl.data.antmaze import build as antmaze_build
 from raorl.data.antmaze.build import EpisodeTask, build_antmaze_dataset, episode_task
-from raorl.data.antmaze.planner import waypoint
+from raorl.data.antmaze.planner import steer
 from raorl.data.antmaze.summary import relabel
 from raorl.data.behaviour import default_asset_dir
 from raorl.data.build import goal_reaching_checkpoint, list_datasets, load_manifest, packaged_checkpoints, write_datasets_doc
@@ -144,9 +144,5 @@ def test_planner_steers_the_shipped_policy_to_a_goal(maze: str, start: tuple, go
     policy = ActorPolicy(params, manifest.act_dim, manifest.hidden_dims, seed=0, deterministic=True)
     env = AntMaze(maze, terminate_on_success=True)
     obs, _ = env.reset(seed=0, options={"start_cell": start, "goal_cell": goal})
-    for _ in range(400):  # 40 s of the ant's time for three cells
-        target = waypoint(env.frame, obs[:2], env.goal)
-        obs, _, terminated, _, _ = env.step(policy(goal_input(obs[2:], obs[:2], target)[None].astype(np.float32))[0])
-        if terminated:
-            break
+    terminated, _, _ = steer(env, policy, obs, 400)  # 40 s of the ant's time for three cells
     assert terminated, f"the ant did not reach {goal} from {start} in the {maze} maze"

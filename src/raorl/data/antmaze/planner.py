@@ -12,9 +12,12 @@ from __future__ import annotations
 
 import functools
 from collections import deque
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
+from raorl.envs.goal_ant import goal_input
 from raorl.envs.maze import MAZES, Cell, Frame, Maze
 
 STEPS: tuple[Cell, ...] = ((-1, 0), (1, 0), (0, -1), (0, 1))
@@ -65,3 +68,16 @@ def waypoint(frame: Frame, xy: np.ndarray, target: np.ndarray) -> np.ndarray:
         return np.asarray(target, dtype=np.float64)
     step = next_cells(maze.name, goal)[cell]
     return np.asarray(target, dtype=np.float64) if step == goal else frame.centre(step)
+
+
+def steer(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: np.ndarray, steps: int) -> tuple[bool, int, np.ndarray]:
+    """Drive one ant episode of ``env`` (a :class:`raorl.envs.antmaze.AntMaze` just reset to ``obs``) for at most
+    ``steps`` steps, the batched goal-reaching ``policy`` heading for the planner's waypoint towards ``env.goal``:
+    (whether it ended by reaching the goal, the steps taken, the last observation)."""
+    terminated, t = False, 0
+    for t in range(1, steps + 1):
+        target = waypoint(env.frame, obs[:2], env.goal)
+        obs, _, terminated, truncated, _ = env.step(policy(goal_input(obs[2:], obs[:2], target)[None].astype(np.float32))[0])
+        if terminated or truncated:
+            break
+    return bool(terminated), t, obs
