@@ -85,3 +85,37 @@ def test_redo_robustness_finds_each_finished_trials_sweeps_of_the_perturbation(t
     marker = json.loads((tmp_path / "trials" / "a" / "DONE").read_text())
     assert marker["robustness"] == [mass]
     assert [(e["sweep"], e["reason"], e["seconds"]) for e in marker["robustness_redone"]] == [(mass, "why", 12.3)]
+
+
+def _antmaze_trace(rollouts, points: list[tuple[float, float]], quaternion: list[float]):
+    xy = np.concatenate([np.linspace(a, b, 20) for a, b in zip(points[:-1], points[1:])])
+    last = np.zeros(29)
+    last[:2], last[3:7] = xy[-1], quaternion
+    return rollouts.Trace(xy=xy, last_obs=last, goal=np.array([0.0, 8.0]))
+
+
+def test_antmaze_rollouts_summary_on_hand_made_umaze_episodes() -> None:
+    from raorl.envs.maze import MAZES, Frame
+
+    rollouts = _load("antmaze_rollouts")
+    frame = Frame(MAZES["umaze"], d4rl=True)
+    # D4RL's umaze frame: cell (r, c) is centred at (4c - 4, 4r - 4); start (1, 1) = (0, 0), goal (3, 1) = (0, 8),
+    # shortest path (1,1) (1,2) (1,3) (2,3) (3,3) (3,2) (3,1)
+    stopped = rollouts.summarise(_antmaze_trace(rollouts, [(0, 0), (8, 0)], [1, 0, 0, 0]), frame)
+    assert (stopped.reached, stopped.path_progress, stopped.path_length, stopped.upright) == (False, 2, 7, True)
+    assert stopped.closest == pytest.approx(8.0)
+    arrived = rollouts.summarise(_antmaze_trace(rollouts, [(0, 0), (8, 0), (8, 8), (0, 8)], [0, 1, 0, 0]), frame)
+    assert (arrived.reached, arrived.path_progress, arrived.upright) == (True, 6, False)
+    assert arrived.closest == pytest.approx(0.0, abs=1e-9)
+    # the start cell counts even when the torso never leaves it
+    still = rollouts.summarise(_antmaze_trace(rollouts, [(0, 0), (0.5, 0.5)], [1, 0, 0, 0]), frame)
+    assert still.path_progress == 0
+
+
+def test_antmaze_rollouts_follow_the_evaluation_task_to_its_time_limit() -> None:
+    rollouts = _load("antmaze_rollouts")
+    traces = rollouts.rollout("raorl/antmaze-umaze-v2", lambda obs: np.zeros((len(obs), 8), np.float32), 1, 0)
+    (trace,) = traces
+    assert trace.xy.shape == (701, 2)  # reset + D4RL's 700 umaze steps, the goal never reached
+    np.testing.assert_allclose(trace.xy[0], [0.0, 0.0], atol=0.11)  # cell (1, 1) with D4RL's reset noise
+    assert trace.goal[1] > 4.0

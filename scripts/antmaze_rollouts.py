@@ -1,0 +1,143 @@
+"""Where a trained AntMaze agent goes: roll each seed's deterministic actor in the run's evaluation task and say,
+per episode, whether it reached the goal, how far along the maze's shortest path from start to goal it got (the
+furthest path cell it entered), its closest approach to the goal, and whether it ended upright. A score of 0
+says the goal was never reached; this says whether the agent stayed put, turned over, went the wrong way or
+stopped short. Usage:
+
+    python scripts/antmaze_rollouts.py RUN_DIR [--episodes N] [--seed S] [--plot PNG]
+
+Episodes use reset seeds S..S+N-1 (default 0..19), the evaluation's own when S is 0 (raorl.evaluation).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from raorl.data.antmaze.planner import shortest_path
+from raorl.data.antmaze.selection import upright
+from raorl.envs.antmaze import SUCCESS_RADIUS
+from raorl.envs.maze import Frame
+from raorl.evaluation import make_env
+
+
+@dataclass(frozen=True)
+class Trace:
+    """One episode's torso positions (T + 1, 2) in the maze's frame, its last observation and its goal."""
+
+    xy: np.ndarray
+    last_obs: np.ndarray
+    goal: np.ndarray
+
+
+@dataclass(frozen=True)
+class Summary:
+    reached: bool
+    path_progress: int
+    """Index of the furthest cell of the start-to-goal shortest path the torso entered (0: the start cell;
+    len(path) - 1: the goal's cell)."""
+    path_length: int
+    closest: float
+    """Smallest distance from the goal over the episode, metres."""
+    upright: bool
+
+
+def summarise(trace: Trace, frame: Frame) -> Summary:
+    """The :class:`Summary` of one episode (pure: tested on hand-made traces)."""
+    start, goal = frame.cell_of(trace.xy[0]), frame.cell_of(trace.goal)
+    path = shortest_path(frame.maze, start, goal)
+    visited = {tuple(c) for c in frame.cells_of(trace.xy).tolist()}
+    progress = max(i for i, cell in enumerate(path) if i == 0 or cell in visited)
+    distance = np.linalg.norm(trace.xy - trace.goal, axis=1)
+    return Summary(reached=bool(distance.min() <= SUCCESS_RADIUS), path_progress=progress, path_length=len(path),
+                   closest=float(distance.min()), upright=bool(upright(trace.last_obs)))
+
+
+def rollout(env_id: str, policy, episodes: int, seed: int) -> list[Trace]:
+    """Each episode to its end (goal, or the time limit) with reset seed ``seed + i``."""
+    traces = []
+    for i in range(episodes):
+        env = make_env(env_id)
+        obs, info = env.reset(seed=seed + i)
+        xy, done = [obs[:2].copy()], False
+        while not done:
+            obs, _, term, trunc, info = env.step(np.asarray(policy(obs[None].astype(np.float32)))[0])
+            xy.append(obs[:2].copy())
+            done = term or trunc
+        traces.append(Trace(np.asarray(xy), obs.copy(), np.asarray(info["goal"])))
+        env.close()
+    return traces
+
+
+def plot(traces: list[Trace], frame: Frame, path: Path, title: str) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(4, 4))
+    for r, c in ((r, c) for r in range(frame.maze.height) for c in range(frame.maze.width)
+                 if not frame.maze.is_free((r, c))):
+        x, y = frame.centre((r, c))
+        ax.add_patch(plt.Rectangle((x - 2, y - 2), 4, 4, color="0.7"))
+    for trace in traces:
+        ax.plot(trace.xy[:, 0], trace.xy[:, 1], lw=0.8)
+        ax.plot(*trace.xy[-1], "k.", ms=3)
+    ax.add_patch(plt.Circle(tuple(traces[0].goal), SUCCESS_RADIUS, color="g", alpha=0.5))
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    from raorl.envs.antmaze import AntMaze
+    from raorl.export import NumpyActor, actor_layers
+    from raorl.train import load_run
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("run_dir", type=Path)
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--plot", type=Path, default=None)
+    args = parser.parse_args()
+    run = load_run(args.run_dir)
+    env = make_env(run.config["env_id"])
+    antmaze = next((e for e in _wrappers(env) if isinstance(e, AntMaze)), None)
+    if antmaze is None:
+        raise SystemExit(f"{args.run_dir}: env_id {run.config['env_id']!r} is not an AntMaze task")
+    frame = antmaze.frame
+    env.close()
+    for k, seed in enumerate(run.seeds):
+        state = run.state(k)
+        policy = NumpyActor(actor_layers(run.algo.actor_params(state)), np.asarray(state.obs_mean),
+                            np.asarray(state.obs_std))
+        traces = rollout(run.config["env_id"], policy, args.episodes, args.seed)
+        rows = [summarise(t, frame) for t in traces]
+        print(f"{args.run_dir} seed {seed} (step {run.step}), {run.config['env_id']}, reset seeds "
+              f"{args.seed}-{args.seed + args.episodes - 1}")
+        print(f"  reached {sum(r.reached for r in rows)}/{len(rows)}, upright at the end {sum(r.upright for r in rows)}/{len(rows)}")
+        progress = np.bincount([r.path_progress for r in rows], minlength=rows[0].path_length)
+        print(f"  furthest path cell (0 = start .. {rows[0].path_length - 1} = goal's cell): "
+              + ", ".join(f"{i}: {n}" for i, n in enumerate(progress)))
+        closest = np.array([r.closest for r in rows])
+        print(f"  closest approach to the goal (m): median {np.median(closest):.2f}, min {closest.min():.2f}, "
+              f"max {closest.max():.2f}")
+        if args.plot is not None:
+            out = args.plot if len(run.seeds) == 1 else args.plot.with_name(f"{args.plot.stem}_seed{seed}{args.plot.suffix}")
+            plot(traces, frame, out, f"{run.config['dataset']} {run.config['train']['algo']} seed {seed}")
+            print(f"  plot: {out}")
+
+
+def _wrappers(env):
+    while True:
+        yield env
+        if not hasattr(env, "env"):
+            return
+        env = env.env
+
+
+if __name__ == "__main__":
+    main()
