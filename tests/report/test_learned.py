@@ -61,3 +61,14 @@ def test_section_lists_what_did_not_learn_and_what_was_not_shown_above_the_data(
     assert f"Below the data, so not learned at this budget: ReBRAC on {D} (21.0 [20.0, 22.0] vs 28.4)." in text
     assert f"Not shown to exceed the data (the interval contains its level): IQL on {D}." in text
     assert section([], {}) == []
+
+
+def test_section_judges_nothing_before_a_base_has_enough_seeds() -> None:
+    one_seed = [Learned(D, REBRAC, 28.4, Estimate(5.0, 5.0, 5.0), 1)]
+    text = "\n".join(section(one_seed, {D: DataLevel(28.4, False)}))
+    assert f"| {D} | 28.4 | 5.0 (1 seed) |" in text
+    assert "No base algorithm has 3 finished seeds on a dataset yet, so none is judged." in text
+    assert "ended at or above" not in text
+    judged = one_seed + [Learned("b", REBRAC, 10.0, Estimate(30.0, 20.0, 40.0), 3)]
+    text = "\n".join(section(judged, {D: DataLevel(28.4, False), "b": DataLevel(10.0, False)}))
+    assert "Every base algorithm with enough seeds ended at or above its data's level." in text

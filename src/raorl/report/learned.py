@@ -112,12 +112,16 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
     for x in results:
         if x.standing == "at the data's level":
             at.setdefault(x.dataset, []).append(x.method.label(overrides))
-    verdict = ("Every base algorithm with enough seeds ended at or above its data's level." if not below else
-               "Below the data, so not learned at this budget: "
-               + "; ".join(f"{x.method.label(overrides)} on {x.dataset} ({x.score.text()} vs {x.level:.1f})"
-                           for x in below)
-               + ". Where such a base is compared with its adversary version, the claim is read a second time "
-               "without these datasets.")
+    if all(x.standing is None for x in results):
+        verdict = f"No base algorithm has {MIN_SEEDS} finished seeds on a dataset yet, so none is judged."
+    elif not below:
+        verdict = "Every base algorithm with enough seeds ended at or above its data's level."
+    else:
+        verdict = ("Below the data, so not learned at this budget: "
+                   + "; ".join(f"{x.method.label(overrides)} on {x.dataset} ({x.score.text()} vs {x.level:.1f})"
+                               for x in below)
+                   + ". Where such a base is compared with its adversary version, the claim is read a second time "
+                   "without these datasets.")
     if at:
         verdict += (" Not shown to exceed the data (the interval contains its level): "
                     + "; ".join(f"{', '.join(ms)} on {d}" for d, ms in at.items()) + ".")
