@@ -46,6 +46,9 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     ds = load(hopper_hdf5)
     assert cfg["data"] == {"transitions": ds.stats.n_transitions, "episodes": ds.stats.n_episodes,
                            "return_mean": ds.stats.return_mean, "level": ds.data_level}
+    # the processor, beside the data's statistics: a dataset rebuilt on another CPU holds other episodes
+    from raorl.machine import cpu_model
+    assert cfg["versions"]["cpu"] == cpu_model() != ""
 
 
 def test_seeds_differ_and_are_reproducible(hopper_hdf5: Path, tmp_path: Path) -> None:

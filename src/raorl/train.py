@@ -33,6 +33,7 @@ from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.jsonl import append_rows, read_rows, write_rows
+from raorl.machine import cpu_model
 from raorl.run_files import (
     AgentWeights,
     agent_files,
@@ -211,7 +212,8 @@ def _versions() -> dict[str, str]:
     import optax
 
     return {"jax": jax.__version__, "flax": flax.__version__, "optax": optax.__version__,
-            "gymnasium": gym.__version__, "python": platform.python_version(), "machine": platform.platform()}
+            "gymnasium": gym.__version__, "python": platform.python_version(), "machine": platform.platform(),
+            "cpu": cpu_model()}
 
 
 def train_record(cfg: TrainConfig) -> dict[str, Any]:

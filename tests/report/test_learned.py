@@ -36,7 +36,7 @@ def test_standing_follows_the_interval(low: float, high: float, seeds: int, expe
 def test_learned_bootstraps_the_mean_over_seeds_and_skips_the_adversary() -> None:
     scores = {(D, REBRAC): score(20.0, 21.0, 22.0), (D, RAORL): score(90.0, 90.0, 90.0),
               ("raorl/hopper/medium-expert-v0", REBRAC): score(50.0, 50.0, 50.0)}
-    results = learned(scores, {D: DataLevel(28.4, False)})  # medium-expert has no recorded level
+    results = learned(scores, {D: DataLevel(28.4, 28.4)})  # medium-expert has no recorded level
     assert [(x.dataset, x.method) for x in results] == [(D, REBRAC)]
     (x,) = results
     # a mean of three resampled seeds lies within [20, 22]; the point is the seeds' mean
@@ -50,14 +50,15 @@ def run(dataset: str, level: float | None) -> Run:
 
 def test_data_levels_take_the_stricter_of_disagreeing_records() -> None:
     levels = data_levels([run(D, 28.4), run(D, 28.45), run("a", None), run("b", 10.0), run("b", 12.0)])
-    assert levels == {D: DataLevel(28.45, False), "b": DataLevel(12.0, True)}
+    assert levels == {D: DataLevel(28.45, 28.4), "b": DataLevel(12.0, 10.0)}
+    assert not levels[D].disagree and levels["b"].disagree
 
 
 def test_section_lists_what_did_not_learn_and_what_was_not_shown_above_the_data() -> None:
     results = [Learned(D, REBRAC, 28.4, Estimate(21.0, 20.0, 22.0), 5),
                Learned(D, IQL, 28.4, Estimate(29.0, 25.0, 33.0), 5)]
-    text = "\n".join(section(results, {D: DataLevel(28.4, True)}))
-    assert f"| {D} | 28.4 (runs disagree) | 21.0 [20.0, 22.0] below the data | 29.0 [25.0, 33.0] at the data's level |" in text
+    text = "\n".join(section(results, {D: DataLevel(28.4, 26.0)}))
+    assert f"| {D} | 28.4 (runs disagree: 26.0-28.4) | 21.0 [20.0, 22.0] below the data | 29.0 [25.0, 33.0] at the data's level |" in text
     assert f"Below the data, so not learned at this budget: ReBRAC on {D} (21.0 [20.0, 22.0] vs 28.4)." in text
     assert f"Not shown to exceed the data (the interval contains its level): IQL on {D}." in text
     assert section([], {}) == []
@@ -65,10 +66,10 @@ def test_section_lists_what_did_not_learn_and_what_was_not_shown_above_the_data(
 
 def test_section_judges_nothing_before_a_base_has_enough_seeds() -> None:
     one_seed = [Learned(D, REBRAC, 28.4, Estimate(5.0, 5.0, 5.0), 1)]
-    text = "\n".join(section(one_seed, {D: DataLevel(28.4, False)}))
+    text = "\n".join(section(one_seed, {D: DataLevel(28.4, 28.4)}))
     assert f"| {D} | 28.4 | 5.0 (1 seed) |" in text
     assert "No base algorithm has 3 finished seeds on a dataset yet, so none is judged." in text
     assert "ended at or above" not in text
     judged = one_seed + [Learned("b", REBRAC, 10.0, Estimate(30.0, 20.0, 40.0), 3)]
-    text = "\n".join(section(judged, {D: DataLevel(28.4, False), "b": DataLevel(10.0, False)}))
+    text = "\n".join(section(judged, {D: DataLevel(28.4, 28.4), "b": DataLevel(10.0, 10.0)}))
     assert "Every base algorithm with enough seeds ended at or above its data's level." in text

@@ -40,8 +40,17 @@ class DataLevel:
 
     level: float
     """The highest recorded level (the stricter bar where runs disagree)."""
-    disagree: bool
-    """Runs of this dataset recorded levels more than :data:`AGREE` apart (a rebuilt dataset)."""
+    lowest: float
+    """The lowest recorded level (``level`` where the runs agree)."""
+
+    @property
+    def disagree(self) -> bool:
+        """Runs of this dataset recorded levels more than :data:`AGREE` apart: they trained on different builds
+        of it (a build is deterministic on one machine, but its rollouts differ between CPUs: docs/datasets.md)."""
+        return self.level - self.lowest > AGREE
+
+    def text(self) -> str:
+        return f"{self.level:.1f}" + (f" (runs disagree: {self.lowest:.1f}-{self.level:.1f})" if self.disagree else "")
 
 
 def data_levels(runs: Iterable[Run]) -> dict[str, DataLevel]:
@@ -50,7 +59,7 @@ def data_levels(runs: Iterable[Run]) -> dict[str, DataLevel]:
     for run in runs:
         if run.data_level is not None:
             seen.setdefault(run.dataset, []).append(run.data_level)
-    return {d: DataLevel(max(v), max(v) - min(v) > AGREE) for d, v in seen.items()}
+    return {d: DataLevel(max(v), min(v)) for d, v in seen.items()}
 
 
 @dataclass(frozen=True)
@@ -101,7 +110,7 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
     rows = []
     for d in sorted({x.dataset for x in results}, key=dataset_order):
         level = levels[d]
-        row = [d, f"{level.level:.1f}" + (" (runs disagree)" if level.disagree else "")]
+        row = [d, level.text()]
         for m in methods:
             x = by_key.get((d, m))
             row.append(DASH if x is None else f"{x.score.value:.1f} ({count(x.seeds, 'seed')})" if x.standing is None

@@ -111,6 +111,15 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
         " `d4rl_mujoco_<task>/v2-<level>` configs (TensorFlow Datasets, docs/catalog/d4rl_mujoco_*.md);"
         " transitions are the collection budgets in D4RL's Dataset Reproducibility Guide (1M per policy,"
         " medium-expert = medium + expert). \"n/a\": a published figure we could not verify.",
+        "",
+        "A build is deterministic on one machine but not across machines: the same command on another CPU"
+        " rolls out other episodes (float rounding that depends on the processor, amplified by the contact"
+        " dynamics), with the same recipe and nearly the same statistics. Example: `raorl/antmaze/umaze-v0`"
+        " reached its evaluation goal in 95.6% of its episodes built on an Intel Xeon and in 96.6%"
+        " built on an AMD EPYC (AVX2). The tables here describe the files on the machine that ran"
+        " `raorl data doc`. Every training run records its data's statistics in config.json (`data`,"
+        " `obs_mean`), and `raorl report` marks a dataset whose runs trained on different builds"
+        " (\"runs disagree\").",
     ]
     if built:
         lines += ["", "Built from:", ""]

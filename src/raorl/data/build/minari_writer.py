@@ -24,6 +24,7 @@ from raorl.data.build.rollout import Episode
 from raorl.data.minari_io import read_episodes
 from raorl.data.registry import SMALL_SUFFIX
 from raorl.evaluation import make_env, normalized_score
+from raorl.machine import cpu_model
 
 ALGORITHM_NAME = "SAC (raorl.data.behaviour)"
 
@@ -122,7 +123,7 @@ def write_minari(dataset_id: str, episodes: Sequence[Episode], env_id: str, ref:
                 description=description,
                 requirements=[f"{p}=={importlib.metadata.version(p)}" for p in ("gymnasium", "mujoco")],
             )
-            dataset.storage.update_metadata({"raorl": extra})
+            dataset.storage.update_metadata({"raorl": {**extra, "cpu": cpu_model()}})
         env.close()
         refuse_existing(target, overwrite)  # again: another build may have finished meanwhile
         if target.exists():
