@@ -2,9 +2,11 @@
 per episode, whether it reached the goal, how far along the maze's shortest path from start to goal it got (the
 furthest path cell it entered), its closest approach to the goal, and whether it ended upright. A score of 0
 says the goal was never reached; this says whether the agent stayed put, turned over, went the wrong way or
-stopped short. Usage:
+stopped short. With ``--data``, it also says what the run's training data do in the evaluation start cell: how
+many transitions lie there, how many of them belong to episodes commanded to that very cell (an ant staying at
+its goal), and how many of the others leave the cell. Usage:
 
-    python scripts/antmaze_rollouts.py RUN_DIR [--episodes N] [--seed S] [--plot PNG]
+    python scripts/antmaze_rollouts.py RUN_DIR [--episodes N] [--seed S] [--plot PNG] [--data]
 
 Episodes use reset seeds S..S+N-1 (default 0..19), the evaluation's own when S is 0 (raorl.evaluation).
 """
@@ -12,6 +14,7 @@ Episodes use reset seeds S..S+N-1 (default 0..19), the evaluation's own when S i
 from __future__ import annotations
 
 import argparse
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,6 +57,48 @@ def summarise(trace: Trace, frame: Frame) -> Summary:
     distance = np.linalg.norm(trace.xy - trace.goal, axis=1)
     return Summary(reached=bool(distance.min() <= SUCCESS_RADIUS), path_progress=progress, path_length=len(path),
                    closest=float(distance.min()), upright=bool(upright(trace.last_obs)))
+
+
+@dataclass(frozen=True)
+class StartCell:
+    """The data's transitions whose state lies in the evaluation start cell."""
+
+    transitions: int
+    commanded_here: int
+    """Of them, those of episodes whose commanded goal is the start cell itself."""
+    leaving: int
+    """Of the others, those whose next state lies in another cell."""
+
+
+def start_cell(observations: list[np.ndarray], goals: list[tuple[int, int]], frame: Frame) -> StartCell:
+    """:class:`StartCell` from each episode's observations (T + 1, 29) and commanded goal cell (pure)."""
+    start = frame.maze.eval_start
+    total = here = leaving = 0
+    for obs, goal in zip(observations, goals):
+        cells = frame.cells_of(obs[:, :2])
+        inside = (cells[:, 0] == start[0]) & (cells[:, 1] == start[1])
+        now, after = inside[:-1], inside[1:]
+        total += int(now.sum())
+        if tuple(goal) == tuple(start):
+            here += int(now.sum())
+        else:
+            leaving += int((now & ~after).sum())
+    return StartCell(total, here, leaving)
+
+
+def dataset_start_cell(dataset_id: str, frame: Frame) -> tuple[StartCell, float]:
+    """:func:`start_cell` of a dataset built here (its metadata records every episode's commanded goal), and the
+    file's mean episode return (to tell whether it is the build a run trained on)."""
+    import h5py
+
+    from raorl.data.minari_io import minari_root
+
+    data = minari_root() / dataset_id / "data"
+    meta = json.loads((data / "metadata.json").read_text())["raorl"]
+    episodes = meta["episodes"]
+    with h5py.File(data / "main_data.hdf5", "r") as f:
+        observations = [f[f"episode_{i}/observations"][:] for i in range(len(episodes))]
+    return start_cell(observations, [tuple(e["goal"]) for e in episodes], frame), float(meta["summary"]["return_mean"])
 
 
 def rollout(env_id: str, policy, episodes: int, seed: int) -> list[Trace]:
@@ -102,6 +147,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--plot", type=Path, default=None)
+    parser.add_argument("--data", action="store_true", help="also describe the training data in the start cell")
     args = parser.parse_args()
     run = load_run(args.run_dir)
     env = make_env(run.config["env_id"])
@@ -110,6 +156,15 @@ def main() -> None:
         raise SystemExit(f"{args.run_dir}: env_id {run.config['env_id']!r} is not an AntMaze task")
     frame = antmaze.frame
     env.close()
+    if args.data:
+        cell, return_mean = dataset_start_cell(run.config["dataset"], frame)
+        trained = run.config.get("data", {}).get("return_mean")
+        build = ("the build the run trained on" if trained is not None and abs(trained - return_mean) < 1e-3 else
+                 f"this machine's build, not the one the run trained on (mean return {return_mean:.1f}, the run's "
+                 f"{trained if trained is None else round(trained, 1)})")
+        print(f"{run.config['dataset']} ({build}): {cell.transitions:,} transitions in the evaluation start cell "
+              f"{frame.maze.eval_start}; {cell.commanded_here:,} ({cell.commanded_here / cell.transitions:.0%}) of "
+              f"episodes commanded to that cell; {cell.leaving:,} of the others leave it")
     for k, seed in enumerate(run.seeds):
         state = run.state(k)
         policy = NumpyActor(actor_layers(run.algo.actor_params(state)), np.asarray(state.obs_mean),

@@ -119,3 +119,17 @@ def test_antmaze_rollouts_follow_the_evaluation_task_to_its_time_limit() -> None
     assert trace.xy.shape == (701, 2)  # reset + D4RL's 700 umaze steps, the goal never reached
     np.testing.assert_allclose(trace.xy[0], [0.0, 0.0], atol=0.11)  # cell (1, 1) with D4RL's reset noise
     assert trace.goal[1] > 4.0
+
+
+def test_antmaze_rollouts_start_cell_counts_staying_and_leaving_transitions() -> None:
+    from raorl.envs.maze import MAZES, Frame
+
+    rollouts = _load("antmaze_rollouts")
+    frame = Frame(MAZES["umaze"], d4rl=True)  # evaluation start (1, 1) at (0, 0); (1, 2) at (4, 0)
+    stays = np.zeros((4, 29))  # an ant commanded to the start cell, staying: 3 transitions there
+    leaves = np.zeros((4, 29))
+    leaves[:, 0] = [0.0, 1.0, 3.0, 5.0]  # commanded elsewhere: 2 transitions in the cell, the second leaves it
+    elsewhere = np.zeros((3, 29))
+    elsewhere[:, 0] = 8.0  # never in the start cell
+    cell = rollouts.start_cell([stays, leaves, elsewhere], [(1, 1), (3, 1), (3, 1)], frame)
+    assert (cell.transitions, cell.commanded_here, cell.leaving) == (5, 3, 1)

@@ -44,21 +44,26 @@ def test_learned_bootstraps_the_mean_over_seeds_and_skips_the_adversary() -> Non
     assert x.standing == "below the data" and below_data(results, REBRAC) == (D,) and below_data(results, IQL) == ()
 
 
-def run(dataset: str, level: float | None) -> Run:
-    return Run(Path("r"), dataset, REBRAC, 100, 256, (), data_level=level)
+def run(dataset: str, level: float | None, return_mean: float | None = None) -> Run:
+    build = None if level is None else (1000, 10, return_mean, level)
+    return Run(Path("r"), dataset, REBRAC, 100, 256, (), data_level=level, data_build=build)
 
 
-def test_data_levels_take_the_stricter_of_disagreeing_records() -> None:
-    levels = data_levels([run(D, 28.4), run(D, 28.45), run("a", None), run("b", 10.0), run("b", 12.0)])
-    assert levels == {D: DataLevel(28.45, 28.4), "b": DataLevel(12.0, 10.0)}
-    assert not levels[D].disagree and levels["b"].disagree
+def test_data_levels_take_the_stricter_of_disagreeing_records_and_count_the_builds() -> None:
+    levels = data_levels([run(D, 28.4, 900.0), run(D, 28.45, 901.0), run("a", None), run("b", 10.0), run("b", 12.0),
+                          run("c", 25.2, 69.9), run("c", 25.2, 70.9), run("c", 25.2, 70.9)])
+    assert levels == {D: DataLevel(28.45, 28.4, 2), "b": DataLevel(12.0, 10.0, 2), "c": DataLevel(25.2, 25.2, 2)}
+    # levels 0.05 apart are one level; builds that differ only in their episodes still count
+    assert [levels[k].text() for k in (D, "b", "c")] == ["28.4 (2 builds)", "12.0 (2 builds: levels 10.0-12.0)",
+                                                         "25.2 (2 builds)"]
+    assert data_levels([run(D, 28.4, 900.0), run(D, 28.4, 900.0)])[D].text() == "28.4"
 
 
 def test_section_lists_what_did_not_learn_and_what_was_not_shown_above_the_data() -> None:
     results = [Learned(D, REBRAC, 28.4, Estimate(21.0, 20.0, 22.0), 5),
                Learned(D, IQL, 28.4, Estimate(29.0, 25.0, 33.0), 5)]
-    text = "\n".join(section(results, {D: DataLevel(28.4, 26.0)}))
-    assert f"| {D} | 28.4 (runs disagree: 26.0-28.4) | 21.0 [20.0, 22.0] below the data | 29.0 [25.0, 33.0] at the data's level |" in text
+    text = "\n".join(section(results, {D: DataLevel(28.4, 26.0, 2)}))
+    assert f"| {D} | 28.4 (2 builds: levels 26.0-28.4) | 21.0 [20.0, 22.0] below the data | 29.0 [25.0, 33.0] at the data's level |" in text
     assert f"Below the data, so not learned at this budget: ReBRAC on {D} (21.0 [20.0, 22.0] vs 28.4)." in text
     assert f"Not shown to exceed the data (the interval contains its level): IQL on {D}." in text
     assert section([], {}) == []
