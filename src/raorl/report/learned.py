@@ -42,24 +42,26 @@ class DataLevel:
     """The highest recorded level (the stricter bar where runs disagree)."""
     lowest: float
     """The lowest recorded level (``level`` where the runs agree)."""
-
-    @property
-    def disagree(self) -> bool:
-        """Runs of this dataset recorded levels more than :data:`AGREE` apart: they trained on different builds
-        of it (a build is deterministic on one machine, but its rollouts differ between CPUs: docs/datasets.md)."""
-        return self.level - self.lowest > AGREE
+    builds: int = 1
+    """How many different builds of the dataset its runs trained on (distinct data records in their config.json):
+    a build is deterministic on one machine, but its rollouts differ between CPUs (docs/datasets.md)."""
 
     def text(self) -> str:
-        return f"{self.level:.1f}" + (f" (runs disagree: {self.lowest:.1f}-{self.level:.1f})" if self.disagree else "")
+        if self.builds == 1:
+            return f"{self.level:.1f}"
+        spread = f": levels {self.lowest:.1f}-{self.level:.1f}" if self.level - self.lowest > AGREE else ""
+        return f"{self.level:.1f} ({self.builds} builds{spread})"
 
 
 def data_levels(runs: Iterable[Run]) -> dict[str, DataLevel]:
     """dataset -> its level, from the runs that recorded one (config.json's data.level)."""
     seen: dict[str, list[float]] = {}
+    builds: dict[str, set[tuple]] = {}
     for run in runs:
         if run.data_level is not None:
             seen.setdefault(run.dataset, []).append(run.data_level)
-    return {d: DataLevel(max(v), min(v)) for d, v in seen.items()}
+            builds.setdefault(run.dataset, set()).add(run.data_build or (run.data_level,))
+    return {d: DataLevel(max(v), min(v), len(builds[d])) for d, v in seen.items()}
 
 
 @dataclass(frozen=True)

@@ -67,6 +67,9 @@ class Run:
     data_level: float | None = None
     """The training data's own level in normalised-score units (config.json's data.level); None where the run
     predates that record (``raorl upgrade`` adds it) or the data have no reference scores."""
+    data_build: tuple[Any, ...] | None = None
+    """What config.json's data record says of the file (transitions, episodes, mean return, level): runs of one
+    dataset id whose records differ trained on different builds of it (docs/datasets.md)."""
     gamma: float | None = None
     """The discount the algorithm used (config.json's algo.gamma)."""
     alpha: float | None = None
@@ -138,6 +141,9 @@ class _DataRecord:
     __pydantic_config__ = READS
 
     level: float | None
+    transitions: int | None = None
+    episodes: int | None = None
+    return_mean: float | None = None
 
 
 @dataclass(frozen=True)
@@ -176,7 +182,10 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
     method = Method(algo=train.algo, adversary=train.adversary, eps=train.eps, alpha=train.alpha, overrides=train.set)
     return Run(run_dir=run_dir, dataset=record.dataset, method=method, steps=train.steps,
                batch_size=record.algo.batch_size, history=tuple(rows),
-               data_level=None if record.data is None else record.data.level, gamma=record.algo.gamma,
+               data_level=None if record.data is None else record.data.level,
+               data_build=None if record.data is None else (record.data.transitions, record.data.episodes,
+                                                            record.data.return_mean, record.data.level),
+               gamma=record.algo.gamma,
                alpha=None if record.algo.adversary is None else record.algo.adversary.alpha)
 
 

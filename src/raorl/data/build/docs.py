@@ -118,8 +118,8 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
         " reached its evaluation goal in 95.6% of its episodes built on an Intel Xeon and in 96.6%"
         " built on an AMD EPYC (AVX2). The tables here describe the files on the machine that ran"
         " `raorl data doc`. Every training run records its data's statistics in config.json (`data`,"
-        " `obs_mean`), and `raorl report` marks a dataset whose runs trained on different builds"
-        " (\"runs disagree\").",
+        " `obs_mean`, `versions.cpu`), and `raorl report` gives the number of builds a dataset's runs"
+        " trained on (\"2 builds\").",
     ]
     if built:
         lines += ["", "Built from:", ""]
