@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from raorl.data.antmaze.planner import shortest_path
-from raorl.data.antmaze.selection import upright
+from raorl.data.antmaze.summary import upright
 from raorl.envs.antmaze import SUCCESS_RADIUS
 from raorl.envs.maze import Frame
 from raorl.evaluation import make_env

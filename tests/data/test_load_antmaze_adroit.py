@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from raorl import cli
 from raorl.data import DatasetError, describe, load
-from raorl.data.antmaze.summary import coverage, frame_of, relabel, success_rate
+from raorl.data.antmaze.summary import coverage, frame_of, relabel, success_rate, upright_at_end
 from raorl.data.d4rl import local_d4rl_names
 from raorl.data.registry import D4RL_URLS
 from raorl.data.spec import parse as parse_spec
@@ -197,6 +197,11 @@ def test_relabel_and_summaries_by_hand() -> None:
     np.testing.assert_array_equal(terminals, [True, False, False, False])
     assert success_rate(rewards, np.array([0, 2])) == 0.5
     assert coverage(next_obs[:, :2], GYM_FRAME) == pytest.approx(3 / 7)  # cells (3, 1), (1, 1), (1, 3) of 7
+    # quaternions [qw, qx, qy, qz]: episode 0 (rows 0-1) ends on its feet, episode 1 (rows 2-3) on its back,
+    # episode 2 (row 4) tilted 60 degrees (still up); only each episode's last row counts
+    next_obs = np.zeros((5, 29))
+    next_obs[:, 3:7] = [[0, 1, 0, 0], [1, 0, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [np.cos(np.pi / 6), np.sin(np.pi / 6), 0, 0]]
+    assert upright_at_end(next_obs, np.array([0, 2, 4])) == pytest.approx(2 / 3)
 
 
 @pytest.mark.parametrize("name, maze, d4rl", [
@@ -281,6 +286,8 @@ def test_data_info_shows_success_and_coverage(minari_copy, capsys: pytest.Captur
     rate, covered = success_rate(ds.rewards, ds.episode_starts), coverage(ds.observations[:, :2], GYM_FRAME)
     assert line.startswith(f"success       {100 * rate:.1f}% of episodes reach the evaluation goal")
     assert f"visit {100 * covered:.0f}% of the umaze maze's free cells" in line
+    stands = upright_at_end(ds.next_observations, ds.episode_starts)
+    assert f"upright       {100 * stands:.1f}% of episodes end with the ant on its feet (the others turned it over)" in out
     pen = describe(load(PEN_ID)).splitlines()
     assert not any(ln.startswith("success") for ln in pen)
     assert next(ln for ln in pen if ln.startswith("normalised")).endswith("(reference 96.2628 .. 3076.83)")

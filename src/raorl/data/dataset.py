@@ -420,7 +420,7 @@ def describe(ds: TransitionDataset) -> str:
         f"return        min {s.return_min:.1f}  mean {s.return_mean:.1f}  max {s.return_max:.1f}  "
         f"(std {s.return_std:.1f})",
     ]
-    from raorl.data.antmaze.summary import coverage, frame_of, success_rate
+    from raorl.data.antmaze.summary import coverage, frame_of, success_rate, upright_at_end
 
     if (frame := frame_of(ds.spec)) is not None:
         # the data's episodes go on at the goal, so a return counts steps there, not D4RL's 0/1 evaluation return
@@ -429,6 +429,8 @@ def describe(ds: TransitionDataset) -> str:
         lines.append(f"success       {100 * success_rate(ds.rewards, ds.episode_starts):.1f}% of episodes reach "
                      f"the evaluation goal; the data visit {100 * coverage(ds.observations[:, :2], frame):.0f}% "
                      f"of the {frame.maze.name} maze's free cells")
+        lines.append(f"upright       {100 * upright_at_end(ds.next_observations, ds.episode_starts):.1f}% of episodes "
+                     "end with the ant on its feet (the others turned it over)")
     elif ds.ref_min_score is not None and ds.ref_max_score is not None:
         lo, mean, hi = ds.normalized_score(np.array([s.return_min, s.return_mean, s.return_max]))
         lines.append(f"normalised    min {lo:.1f}  mean {mean:.1f}  max {hi:.1f}  "

@@ -14,7 +14,8 @@ import pytest
 from raorl import cli
 from raorl.data.antmaze import build as antmaze_build
 from raorl.data.antmaze import selection
-from raorl.data.antmaze.selection import candidates, select_goal_reaching, upright
+from raorl.data.antmaze.selection import candidates, select_goal_reaching
+from raorl.data.antmaze.summary import upright
 from raorl.data.behaviour import MAZE_SELECTION_KEY, SACConfig, train_behaviour
 from raorl.data.build.manifest import (
     BehaviourManifest,

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from raorl.data.antmaze.build import EPISODE_STEPS, collect
+from raorl.data.antmaze.summary import upright
 from raorl.data.behaviour import default_asset_dir, write_manifest
 from raorl.data.build.manifest import (
     MAZE_SELECTION_KEY,
@@ -36,13 +37,6 @@ from raorl.envs.maze import MAZES
 CANDIDATE_FRACTION = 0.8
 """Checkpoints whose open-arena return is below this fraction of the best are not scored: they walk too
 poorly to matter, and scoring all of them would triple the cost."""
-
-
-def upright(observations: np.ndarray) -> np.ndarray:
-    """Whether the torso's up axis points up (world z of the body z axis > 0), from D4RL's layout's quaternion
-    ``[qw, qx, qy, qz]`` at columns 3:7. An ant on its back has z near 0.27 m and this false."""
-    qx, qy = observations[..., 4], observations[..., 5]
-    return 1.0 - 2.0 * (qx**2 + qy**2) > 0.0
 
 
 def candidates(manifest: BehaviourManifest) -> list[Checkpoint]:
