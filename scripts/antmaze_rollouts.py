@@ -138,7 +138,6 @@ def plot(traces: list[Trace], frame: Frame, path: Path, title: str) -> None:
 
 
 def main() -> None:
-    from raorl.envs.antmaze import AntMaze
     from raorl.export import NumpyActor, actor_layers
     from raorl.train import load_run
 
@@ -151,10 +150,10 @@ def main() -> None:
     args = parser.parse_args()
     run = load_run(args.run_dir)
     env = make_env(run.config["env_id"])
-    antmaze = next((e for e in _wrappers(env) if isinstance(e, AntMaze)), None)
-    if antmaze is None:
-        raise SystemExit(f"{args.run_dir}: env_id {run.config['env_id']!r} is not an AntMaze task")
-    frame = antmaze.frame
+    try:
+        frame: Frame = env.get_wrapper_attr("frame")  # raorl.envs.antmaze.AntMaze's
+    except AttributeError:
+        raise SystemExit(f"{args.run_dir}: env_id {run.config['env_id']!r} is not an AntMaze task") from None
     env.close()
     if args.data:
         cell, return_mean = dataset_start_cell(run.config["dataset"], frame)
@@ -184,14 +183,6 @@ def main() -> None:
             out = args.plot if len(run.seeds) == 1 else args.plot.with_name(f"{args.plot.stem}_seed{seed}{args.plot.suffix}")
             plot(traces, frame, out, f"{run.config['dataset']} {run.config['train']['algo']} seed {seed}")
             print(f"  plot: {out}")
-
-
-def _wrappers(env):
-    while True:
-        yield env
-        if not hasattr(env, "env"):
-            return
-        env = env.env
 
 
 if __name__ == "__main__":
