@@ -55,8 +55,9 @@ def test_eps_zero_is_the_identity(cfg: AdversaryConfig) -> None:
 
 @settings(max_examples=25, deadline=None)
 @given(
-    s=hnp.arrays(np.float32, (4, 3), elements=st.floats(-100, 100, width=32)),
-    eps=hnp.arrays(np.float32, (3,), elements=st.floats(0, 10, width=32)),
+    # no subnormals: XLA on CPU flushes them to zero, so a state of 3e-42 comes back as 0 even at eps 0
+    s=hnp.arrays(np.float32, (4, 3), elements=st.floats(-100, 100, width=32, allow_subnormal=False)),
+    eps=hnp.arrays(np.float32, (3,), elements=st.floats(0, 10, width=32, allow_subnormal=False)),
     method=st.sampled_from(["fgsm", "pgd", "pgd-random"]),
 )
 def test_perturbation_stays_in_the_eps_ball(s: np.ndarray, eps: np.ndarray, method: str) -> None:
