@@ -23,7 +23,7 @@ import numpy as np
 from raorl.data.antmaze.planner import shortest_path
 from raorl.data.antmaze.summary import upright
 from raorl.envs.antmaze import SUCCESS_RADIUS
-from raorl.envs.maze import Frame
+from raorl.envs.maze import CELL_SIZE, Frame
 from raorl.evaluation import make_env
 
 
@@ -89,16 +89,14 @@ def start_cell(observations: list[np.ndarray], goals: list[tuple[int, int]], fra
 def dataset_start_cell(dataset_id: str, frame: Frame) -> tuple[StartCell, float]:
     """:func:`start_cell` of a dataset built here (its metadata records every episode's commanded goal), and the
     file's mean episode return (to tell whether it is the build a run trained on)."""
-    import h5py
-
-    from raorl.data.minari_io import minari_root
+    from raorl.data.minari_io import minari_root, read_episodes
 
     data = minari_root() / dataset_id / "data"
-    meta = json.loads((data / "metadata.json").read_text())["raorl"]
-    episodes = meta["episodes"]
-    with h5py.File(data / "main_data.hdf5", "r") as f:
-        observations = [f[f"episode_{i}/observations"][:] for i in range(len(episodes))]
-    return start_cell(observations, [tuple(e["goal"]) for e in episodes], frame), float(meta["summary"]["return_mean"])
+    metadata = json.loads((data / "metadata.json").read_text())
+    _, stored = read_episodes(data / "main_data.hdf5", metadata, data / "metadata.json")
+    built = metadata["raorl"]
+    cell = start_cell([ep["observations"] for ep in stored], [tuple(e["goal"]) for e in built["episodes"]], frame)
+    return cell, float(built["summary"]["return_mean"])
 
 
 def rollout(env_id: str, policy, episodes: int, seed: int) -> list[Trace]:
@@ -124,7 +122,7 @@ def plot(traces: list[Trace], frame: Frame, path: Path, title: str) -> None:
     for r, c in ((r, c) for r in range(frame.maze.height) for c in range(frame.maze.width)
                  if not frame.maze.is_free((r, c))):
         x, y = frame.centre((r, c))
-        ax.add_patch(plt.Rectangle((x - 2, y - 2), 4, 4, color="0.7"))
+        ax.add_patch(plt.Rectangle((x - CELL_SIZE / 2, y - CELL_SIZE / 2), CELL_SIZE, CELL_SIZE, color="0.7"))
     for trace in traces:
         ax.plot(trace.xy[:, 0], trace.xy[:, 1], lw=0.8)
         ax.plot(*trace.xy[-1], "k.", ms=3)

@@ -45,7 +45,7 @@ def test_learned_bootstraps_the_mean_over_seeds_and_skips_the_adversary() -> Non
 
 
 def run(dataset: str, level: float | None, return_mean: float | None = None) -> Run:
-    build = None if level is None else (1000, 10, return_mean, level)
+    build = None if level is None else (1000, 10, return_mean)
     return Run(Path("r"), dataset, REBRAC, 100, 256, (), data_level=level, data_build=build)
 
 

@@ -60,7 +60,7 @@ def data_levels(runs: Iterable[Run]) -> dict[str, DataLevel]:
     for run in runs:
         if run.data_level is not None:
             seen.setdefault(run.dataset, []).append(run.data_level)
-            builds.setdefault(run.dataset, set()).add(run.data_build or (run.data_level,))
+            builds.setdefault(run.dataset, set()).add((run.data_build, run.data_level))
     return {d: DataLevel(max(v), min(v), len(builds[d])) for d, v in seen.items()}
 
 

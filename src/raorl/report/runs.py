@@ -68,8 +68,8 @@ class Run:
     """The training data's own level in normalised-score units (config.json's data.level); None where the run
     predates that record (``raorl upgrade`` adds it) or the data have no reference scores."""
     data_build: tuple[Any, ...] | None = None
-    """What config.json's data record says of the file (transitions, episodes, mean return, level): runs of one
-    dataset id whose records differ trained on different builds of it (docs/datasets.md)."""
+    """What else config.json's data record says of the file (transitions, episodes, mean return): runs of one
+    dataset id whose records (with ``data_level``) differ trained on different builds of it (docs/datasets.md)."""
     gamma: float | None = None
     """The discount the algorithm used (config.json's algo.gamma)."""
     alpha: float | None = None
@@ -184,7 +184,7 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
                batch_size=record.algo.batch_size, history=tuple(rows),
                data_level=None if record.data is None else record.data.level,
                data_build=None if record.data is None else (record.data.transitions, record.data.episodes,
-                                                            record.data.return_mean, record.data.level),
+                                                            record.data.return_mean),
                gamma=record.algo.gamma,
                alpha=None if record.algo.adversary is None else record.algo.adversary.alpha)
 
