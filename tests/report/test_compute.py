@@ -14,13 +14,17 @@ from raorl.report.progress import progress
 ME = "raorl/hopper/medium-expert-v0"
 
 
-def write_timed_run(root: Path, name: str, algo: str, rows: list[dict], done: dict | None = None) -> Path:
-    """A one-seed run whose metrics rows carry the given timing fields (steps 100, 200, ...)."""
+def write_timed_run(root: Path, name: str, algo: str, rows: list[dict], done: dict | None = None,
+                    cpu: str | None = None) -> Path:
+    """A one-seed run whose metrics rows carry the given timing fields (steps 100, 200, ...); ``cpu`` is
+    config.json's versions.cpu (absent where None)."""
     run = root / "trials" / name
     run.mkdir(parents=True)
     config = {"train": {"dataset": ME, "algo": algo, "adversary": False, "eps": None, "alpha": None,
                         "steps": 100 * len(rows), "seeds": 1, "seed": 0, "set": []},
               "algo": {"batch_size": 256}, "dataset": ME}
+    if cpu is not None:
+        config["versions"] = {"jax": "0.10.2", "cpu": cpu}
     (run / "config.json").write_text(json.dumps(config))
     lines = [{"step": 100 * (i + 1), "seed": 0, "score_mean": 50.0, **timing} for i, timing in enumerate(rows)]
     (run / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
@@ -59,6 +63,21 @@ def test_compute_section(runs: list) -> None:
     # per method: runs, minutes min / max / mean, hours, robustness hours (runs)
     assert f"| ReBRAC | 2 | {10 / 60:.1f} | {22 / 60:.1f} | {16 / 60:.1f} | {32 / 3600:.2f} | {90 / 3600:.2f} (1) |" in text
     assert f"| IQL | 1 | {6 / 60:.1f} | {6 / 60:.1f} | {6 / 60:.1f} | {6 / 3600:.2f} | - |" in text
+
+
+def test_rows_per_cpu_where_runs_record_it(tmp_path: Path) -> None:
+    write_timed_run(tmp_path, "a", "rebrac", [{"wall_s": 600.0}], {"duration_s": 600.0}, cpu="Intel Xeon")
+    write_timed_run(tmp_path, "b", "rebrac", [{"wall_s": 1200.0}], {"duration_s": 1200.0}, cpu="AMD EPYC")
+    write_timed_run(tmp_path, "c", "rebrac", [{"wall_s": 1800.0}], {"duration_s": 1800.0})
+    text = "\n".join(compute(run_times(find_runs(tmp_path))))
+    assert "| method | CPU | runs |" in text and "Rows are per CPU model" in text
+    assert "| ReBRAC | AMD EPYC | 1 | 20.0 | 20.0 | 20.0 | 0.33 | - |" in text
+    assert "| ReBRAC | Intel Xeon | 1 | 10.0 | 10.0 | 10.0 | 0.17 | - |" in text
+    assert "| ReBRAC | not recorded | 1 | 30.0 | 30.0 | 30.0 | 0.50 | - |" in text
+
+
+def test_no_cpu_column_where_no_run_records_one(runs: list) -> None:
+    assert "| method | runs |" in "\n".join(compute(run_times(runs)))
 
 
 def test_no_section_without_timings(runs: list) -> None:

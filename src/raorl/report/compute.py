@@ -81,21 +81,25 @@ def mean_train_s(timed: Timed) -> dict[Method, float]:
 
 
 def compute(timed: Timed) -> list[str]:
-    """The Compute section: per method the runs' time (minutes each, hours in all); no lines without timings."""
-    times: dict[str, list[RunTime]] = defaultdict(list)
+    """The Compute section: per method the runs' time (minutes each, hours in all); no lines without timings.
+
+    Where any run records its CPU (config.json's versions.cpu), the rows are per method and CPU: one method's
+    minutes per run differ between machines more than between its runs on one."""
+    times: dict[tuple[str, str], list[RunTime]] = defaultdict(list)
+    by_cpu = any(run.cpu is not None for run, t in timed if t is not None)
     untimed = 0
     for run, t in timed:
         if t is None:
             untimed += 1
         else:
-            times[run.method.label()].append(t)
+            times[run.method.label(), (run.cpu or "not recorded") if by_cpu else ""].append(t)
     if not times:
         return []
     rows = []
-    for method, ts in sorted(times.items()):
+    for (method, cpu), ts in sorted(times.items()):
         minutes = [t.train_s / 60 for t in ts]
         robust = [t.robustness_s for t in ts if t.robustness_s is not None]
-        rows.append((method, str(len(ts)), f"{min(minutes):.1f}", f"{max(minutes):.1f}",
+        rows.append((method, *((cpu,) if by_cpu else ()), str(len(ts)), f"{min(minutes):.1f}", f"{max(minutes):.1f}",
                      f"{sum(minutes) / len(minutes):.1f}", f"{sum(minutes) / 60:.2f}",
                      f"{sum(robust) / 3600:.2f} ({len(robust)})" if robust else "-"))
     every = [t for ts in times.values() for t in ts]
@@ -109,7 +113,9 @@ def compute(timed: Timed) -> list[str]:
              " the sum of its evaluation intervals' wall times (metrics.jsonl `wall_s`)"
              + (f"; for the {count(bounds, 'run')} written before that field, the updates' time or the trial's DONE"
                 " duration, whichever is larger (a lower bound where such a run was resumed)" if bounds else "")
-             + (f"; {count(untimed, 'run')} without timings left out" if untimed else "") + ".", "",
-             *table(["method", "runs", "minutes per run: min", "max", "mean", "hours", "robustness hours (runs)"],
-                    rows), ""]
+             + (f"; {count(untimed, 'run')} without timings left out" if untimed else "") + "."
+             + (" Rows are per CPU model (config.json `versions.cpu`; \"not recorded\" for runs written before that"
+                " field)." if by_cpu else ""), "",
+             *table(["method", *(("CPU",) if by_cpu else ()), "runs", "minutes per run: min", "max", "mean", "hours",
+                     "robustness hours (runs)"], rows), ""]
     return lines

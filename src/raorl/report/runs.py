@@ -74,6 +74,8 @@ class Run:
     """The discount the algorithm used (config.json's algo.gamma)."""
     alpha: float | None = None
     """The adversary's resolved alpha (config.json's algo.adversary.alpha), whether or not it was on."""
+    cpu: str | None = None
+    """The CPU model it trained on (config.json's versions.cpu); None where the run predates that record."""
 
     @property
     def by_seed(self) -> dict[int, list[dict[str, Any]]]:
@@ -147,6 +149,13 @@ class _DataRecord:
 
 
 @dataclass(frozen=True)
+class _VersionsRecord:
+    __pydantic_config__ = READS
+
+    cpu: str | None = None
+
+
+@dataclass(frozen=True)
 class _RunRecord:
     """What the report needs of a config.json (the file holds much more, which the report ignores)."""
 
@@ -156,6 +165,7 @@ class _RunRecord:
     train: _TrainRecord
     algo: _AlgoRecord
     data: _DataRecord | None = None
+    versions: _VersionsRecord | None = None
 
 
 @dataclass(frozen=True)
@@ -186,7 +196,8 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
                data_build=None if record.data is None else (record.data.transitions, record.data.episodes,
                                                             record.data.return_mean),
                gamma=record.algo.gamma,
-               alpha=None if record.algo.adversary is None else record.algo.adversary.alpha)
+               alpha=None if record.algo.adversary is None else record.algo.adversary.alpha,
+               cpu=None if record.versions is None else record.versions.cpu)
 
 
 def find_runs(results_dir: Path) -> list[Run]:
