@@ -1,5 +1,6 @@
-"""README's results block and the complete protocols' committed reports are what ``raorl report`` makes of the
-committed result files, so every number there comes from a command anyone can rerun."""
+"""README's results blocks, the generated blocks of the docs and the sweeps' committed reports are what
+``raorl report`` makes of the committed result files, so every number there comes from a command anyone can
+rerun."""
 
 from __future__ import annotations
 
@@ -11,33 +12,51 @@ import pytest
 from raorl.report import make_report
 
 ROOT = Path(__file__).resolve().parents[2]
-README_RESULTS = Path("results/cpu_protocol_v2")
-"""The protocol README's block is generated from (complete: no trial of it is still landing)."""
-COMPLETE = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"))
-"""Every protocol whose trials have all landed: its committed report must regenerate unchanged."""
+README_BLOCKS: tuple[tuple[Path, str | None], ...] = (
+    (Path("results/cpu_protocol_v2"), None), (Path("results/antmaze_cpu"), "antmaze_cpu"))
+"""The sweeps README holds a block of, each with the block's name (``raorl report --block``; None = unnamed)."""
+DOC_BLOCKS = ((Path("results/antmaze_cpu"), Path("docs/antmaze_cpu.md")),)
+"""The docs that hold an (unnamed) block of a sweep."""
+REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path("results/antmaze_cpu"))
+"""Every sweep whose committed report must regenerate unchanged; for a sweep still landing the report lists the
+missing trials, and is regenerated with the trials it commits."""
 
 
-def regenerate(results: Path, tree: Path, readme: bool) -> Path:
+def copy_results(results: Path, tree: Path) -> None:
     """A copy of what the report reads (configs, metrics, DONE markers, robustness results, the sweep spec; not
-    the weights), with README.md when ``readme``, and the report made from it in place."""
+    the weights)."""
     if not (ROOT / results / "sweep.json").exists():
         pytest.skip("not a checkout of the repository (no committed results)")
     shutil.copytree(ROOT / results, tree / results, ignore=shutil.ignore_patterns(
         "*.safetensors", "checkpoint", "tb", "report", "diagnostics"))
-    if readme:
-        shutil.copy(ROOT / "README.md", tree / "README.md")
+
+
+def report_in(tree: Path, results: Path, readme: Path | None = None, block: str | None = None) -> None:
     with pytest.MonkeyPatch.context() as mp:
-        mp.chdir(tree)  # the block names the paths it was generated with, relative to the repository
-        make_report(results, readme=Path("README.md") if readme else None)
-    return tree
+        mp.chdir(tree)  # a block names the paths it was generated with, relative to the repository
+        make_report(results, readme=readme, block=block)
 
 
-def test_readme_block_is_regenerated_unchanged(tmp_path: Path) -> None:
-    tree = regenerate(README_RESULTS, tmp_path, readme=True)
-    assert (tree / "README.md").read_text() == (ROOT / "README.md").read_text()
+def test_readme_blocks_are_regenerated_unchanged(tmp_path: Path) -> None:
+    shutil.copy(ROOT / "README.md", tmp_path / "README.md")
+    for results, block in README_BLOCKS:
+        copy_results(results, tmp_path)
+        report_in(tmp_path, results, Path("README.md"), block)
+    assert (tmp_path / "README.md").read_text() == (ROOT / "README.md").read_text()
 
 
-@pytest.mark.parametrize("results", COMPLETE, ids=str)
+@pytest.mark.parametrize(("results", "doc"), DOC_BLOCKS, ids=str)
+def test_doc_block_is_regenerated_unchanged(results: Path, doc: Path, tmp_path: Path) -> None:
+    copy_results(results, tmp_path)
+    (tmp_path / doc).parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy(ROOT / doc, tmp_path / doc)
+    report_in(tmp_path, results, doc)
+    assert (tmp_path / doc).read_text() == (ROOT / doc).read_text()
+
+
+@pytest.mark.parametrize("results", REPORTED, ids=str)
 def test_committed_report_is_regenerated_unchanged(results: Path, tmp_path: Path) -> None:
+    copy_results(results, tmp_path)
+    report_in(tmp_path, results)
     path = results / "report" / "report.md"
-    assert (regenerate(results, tmp_path, readme=False) / path).read_text() == (ROOT / path).read_text()
+    assert (tmp_path / path).read_text() == (ROOT / path).read_text()
