@@ -74,7 +74,8 @@ def test_section_judges_nothing_before_a_base_has_enough_seeds() -> None:
     text = "\n".join(section(one_seed, {D: DataLevel(28.4, 28.4)}))
     assert f"| {D} | 28.4 | 5.0 (1 seed) |" in text
     assert "No base algorithm has 3 finished seeds on a dataset yet, so none is judged." in text
-    assert "ended at or above" not in text
+    assert "ended at or above" not in text and "Not judged yet" not in text
     judged = one_seed + [Learned("b", REBRAC, 10.0, Estimate(30.0, 20.0, 40.0), 3)]
     text = "\n".join(section(judged, {D: DataLevel(28.4, 28.4), "b": DataLevel(10.0, 10.0)}))
     assert "Every base algorithm with enough seeds ended at or above its data's level." in text
+    assert text.count("Not judged yet") == 1 and f"Not judged yet (fewer than 3 finished seeds): ReBRAC on {D}." in text

@@ -136,6 +136,13 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
     if at:
         verdict += (" Not shown to exceed the data (the interval contains its level): "
                     + "; ".join(f"{', '.join(ms)} on {d}" for d, ms in at.items()) + ".")
+    unjudged: dict[str, list[str]] = {}
+    for x in results:
+        if x.standing is None:
+            unjudged.setdefault(x.dataset, []).append(x.method.label(overrides))
+    if unjudged and any(x.standing is not None for x in results):  # else the verdict says none is judged
+        verdict += (f" Not judged yet (fewer than {MIN_SEEDS} finished seeds): "
+                    + "; ".join(f"{', '.join(ms)} on {d}" for d, ms in unjudged.items()) + ".")
     return ["## Did the base algorithms learn?", "",
             "Each base algorithm's mean final normalised score with its 95% stratified bootstrap interval over "
             "seeds (rliable), against the data's own level (the normalised mean return of its episodes; AntMaze: "
