@@ -29,12 +29,13 @@ def test_parse(name: str, source: str, family: str | None, level: str | None, sm
     assert spec.name == name
 
 
-def test_slug_and_local_env() -> None:
+def test_slug_and_env_id() -> None:
     assert parse("raorl/hopper/medium-v0").slug == "hopper-medium-v0"
-    assert parse("raorl/hopper/medium-v0").local_env_id == "Hopper-v5"
+    assert parse("raorl/hopper/medium-v0").env_id == "Hopper-v5"
     assert parse("/a/b/x y.hdf5").slug == "x_y"
     assert parse("D4RL/pen/human-v2").slug == "D4RL-pen-human-v2"
-    assert parse("hopper-medium-v2").local_env_id is None
+    assert parse("hopper-medium-v2").env_id == "Hopper-v5"  # D4RL's files are evaluated on Gymnasium's v5
+    assert parse("D4RL/mujoco/hopper/medium-v0").env_id is None  # Minari's MuJoCo files name their task
 
 
 def test_dataset_carries_its_spec(hopper_hdf5) -> None:

@@ -45,11 +45,6 @@ class DatasetSpec:
     """The reduced (-small) variant of a locally built dataset."""
 
     @property
-    def local_env_id(self) -> str | None:
-        """The Gymnasium task of a locally built dataset (other sources carry their own env id)."""
-        return self.env_id if self.source == "raorl" else None
-
-    @property
     def env_id(self) -> str | None:
         """The task the dataset is evaluated in where the name decides it (registry.evaluation_env_id):
         every source for MuJoCo, AntMaze and Adroit names, except Minari's MuJoCo datasets, whose
