@@ -8,7 +8,10 @@ its goal), and how many of the others leave the cell. Usage:
 
     python scripts/antmaze_rollouts.py RUN_DIR [--episodes N] [--seed S] [--plot PNG] [--data]
 
-Episodes use reset seeds S..S+N-1 (default 0..19), the evaluation's own when S is 0 (raorl.evaluation).
+Episodes use reset seeds S..S+N-1; by default those of the run's last evaluation in training
+(raorl.train.eval_seed), rolled as that evaluation rolled them (raorl.evaluation.run_episodes, the run's JAX
+policy), so with the run's own number of evaluation episodes "reached" counts the episodes behind its last
+logged score, which the output prints beside it.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from raorl.data.antmaze.planner import shortest_path
 from raorl.data.antmaze.summary import upright
 from raorl.envs.antmaze import SUCCESS_RADIUS
 from raorl.envs.maze import CELL_SIZE, Frame
-from raorl.evaluation import make_env
+from raorl.evaluation import make_env, run_episodes
 
 
 @dataclass(frozen=True)
@@ -100,19 +103,17 @@ def dataset_start_cell(dataset_id: str, frame: Frame) -> tuple[StartCell, float]
 
 
 def rollout(env_id: str, policy, episodes: int, seed: int) -> list[Trace]:
-    """Each episode to its end (goal, or the time limit) with reset seed ``seed + i``."""
-    traces = []
-    for i in range(episodes):
-        env = make_env(env_id)
-        obs, info = env.reset(seed=seed + i)
-        xy, done = [obs[:2].copy()], False
-        while not done:
-            obs, _, term, trunc, info = env.step(np.asarray(policy(obs[None].astype(np.float32)))[0])
-            xy.append(obs[:2].copy())
-            done = term or trunc
-        traces.append(Trace(np.asarray(xy), obs.copy(), np.asarray(info["goal"])))
-        env.close()
-    return traces
+    """Every episode to its end (goal, or the time limit), episode ``i`` reset with seed ``seed + i``, stepped as
+    the evaluation steps them (one policy call per step for the episodes still running)."""
+    xy: dict[int, list[np.ndarray]] = {i: [] for i in range(episodes)}
+    last: dict[int, tuple[np.ndarray, dict]] = {}
+
+    def observe(i: int, obs: np.ndarray, info: dict) -> None:
+        xy[i].append(obs[:2].copy())
+        last[i] = obs.copy(), info
+
+    run_episodes(lambda: make_env(env_id), policy, episodes, seed, observe=observe)
+    return [Trace(np.asarray(xy[i]), last[i][0], np.asarray(last[i][1]["goal"])) for i in range(episodes)]
 
 
 def plot(traces: list[Trace], frame: Frame, path: Path, title: str) -> None:
@@ -136,13 +137,14 @@ def plot(traces: list[Trace], frame: Frame, path: Path, title: str) -> None:
 
 
 def main() -> None:
-    from raorl.export import NumpyActor, actor_layers
-    from raorl.train import load_run
+    from raorl.jsonl import read_rows
+    from raorl.train import act_batch, eval_seed, load_run
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("run_dir", type=Path)
     parser.add_argument("--episodes", type=int, default=20)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=None,
+                        help="first reset seed (default: that of the run's last evaluation in training)")
     parser.add_argument("--plot", type=Path, default=None)
     parser.add_argument("--data", action="store_true", help="also describe the training data in the start cell")
     args = parser.parse_args()
@@ -162,15 +164,21 @@ def main() -> None:
         print(f"{run.config['dataset']} ({build}): {cell.transitions:,} transitions in the evaluation start cell "
               f"{frame.maze.eval_start}; {cell.commanded_here:,} ({cell.commanded_here / cell.transitions:.0%}) of "
               f"episodes commanded to that cell; {cell.leaving:,} of the others leave it")
+    first = eval_seed(run.seeds[0], run.step) if args.seed is None else args.seed
+    logged = {int(row["seed"]): float(row["score_mean"]) for _, row in read_rows(args.run_dir / "metrics.jsonl")[0]
+              if int(row["step"]) == run.step}
     for k, seed in enumerate(run.seeds):
         state = run.state(k)
-        policy = NumpyActor(actor_layers(run.algo.actor_params(state)), np.asarray(state.obs_mean),
-                            np.asarray(state.obs_std))
-        traces = rollout(run.config["env_id"], policy, args.episodes, args.seed)
+        algo = run.config["train"]["algo"]
+        traces = rollout(run.config["env_id"], lambda o, state=state: act_batch(state, o, algo, run.acfg),
+                         args.episodes, first)
         rows = [summarise(t, frame) for t in traces]
         print(f"{args.run_dir} seed {seed} (step {run.step}), {run.config['env_id']}, reset seeds "
-              f"{args.seed}-{args.seed + args.episodes - 1}")
-        print(f"  reached {sum(r.reached for r in rows)}/{len(rows)}, upright at the end {sum(r.upright for r in rows)}/{len(rows)}")
+              f"{first}-{first + args.episodes - 1}")
+        reached = sum(r.reached for r in rows)
+        print(f"  reached {reached}/{len(rows)} (x 100: {100 * reached / len(rows):.1f}; the score logged at step "
+              f"{run.step}: {logged.get(seed, float('nan')):.1f}), upright at the end "
+              f"{sum(r.upright for r in rows)}/{len(rows)}")
         progress = np.bincount([r.path_progress for r in rows], minlength=rows[0].path_length)
         print(f"  furthest path cell (0 = start .. {rows[0].path_length - 1} = goal's cell): "
               + ", ".join(f"{i}: {n}" for i, n in enumerate(progress)))

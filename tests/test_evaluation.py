@@ -44,6 +44,23 @@ def test_episodes_are_seeded_one_by_one() -> None:
     assert three.returns[2] == last.returns[0] and three.lengths[2] == last.lengths[0]
 
 
+def test_observer_sees_every_observation_of_every_episode() -> None:
+    seen: dict[int, list[np.ndarray]] = {}
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        return np.zeros((len(obs), 3), np.float32)
+
+    stats = run_episodes(lambda: make_env("Hopper-v5"), policy, 2, seed=7,
+                         observe=lambda i, o, info: seen.setdefault(i, []).append(o.copy()))
+    assert sorted(seen) == [0, 1]
+    # the reset observation, then one per step
+    assert [len(seen[i]) for i in (0, 1)] == [int(n) + 1 for n in stats.lengths]
+    env = make_env("Hopper-v5")
+    np.testing.assert_array_equal(seen[1][0], env.reset(seed=8)[0])
+    env.close()
+    assert not np.array_equal(seen[0][0], seen[1][0])
+
+
 def test_normalized_score_by_hand() -> None:
     np.testing.assert_allclose(normalized_score(np.array([-20.0, 3234.3, 1607.0]), -20.0, 3234.3),
                                [0.0, 100.0, 100 * 1627.0 / 3254.3])

@@ -14,7 +14,7 @@ from raorl import algos
 from raorl.export import NumpyActor, export_run
 from raorl.robustness import evaluate_robustness, load_agents
 from raorl.run_files import AgentWeights, agent_files, agent_path, as_stored, legacy_actor_path, load_agent, save_agent
-from raorl.train import TrainConfig, evaluate_run, load_run, train
+from raorl.train import TrainConfig, eval_seed, evaluate_run, load_run, train
 
 TINY = ("hidden_dims=[32,32]",)
 
@@ -38,8 +38,8 @@ def test_reevaluating_committed_files_reproduces_the_logged_scores(trained: Path
     clone = committed_copy(trained, tmp_path / "clone")
     rows = [json.loads(line) for line in (clone / "metrics.jsonl").read_text().splitlines()]
     last = [r for r in rows if r["step"] == 20]
-    # train evaluates step 20 of seed 0 with eval seed 0 * 1_000_003 + 20
-    res = evaluate_run(clone, episodes=2, seed=20)
+    assert eval_seed(0, 20) == 20 and eval_seed(2, 20) == 2_000_026
+    res = evaluate_run(clone, episodes=2, seed=eval_seed(0, 20))
     assert res["step"] == 20 and res["seeds"] == [0, 1]
     assert res["score_mean"] == [r["score_mean"] for r in last]
 

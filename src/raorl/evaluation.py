@@ -26,6 +26,9 @@ Policy = Callable[[np.ndarray], np.ndarray]
 ObsTransform = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """(observations, episode indices) -> observations the policy sees (used by observation attacks)."""
 
+StepObserver = Callable[[int, np.ndarray, dict[str, Any]], None]
+"""(episode index, observation, info) after each reset and each step: to record the episodes' trajectories."""
+
 
 @dataclass(frozen=True)
 class EpisodeStats:
@@ -73,10 +76,18 @@ def run_episodes(
     n_episodes: int,
     seed: int,
     obs_transform: ObsTransform | None = None,
+    observe: StepObserver | None = None,
 ) -> EpisodeStats:
-    """Run ``n_episodes`` full episodes (until termination or the time limit) and return their stats."""
+    """Run ``n_episodes`` full episodes (until termination or the time limit), episode ``i`` reset with seed
+    ``seed + i``, and return their stats; ``observe`` sees every observation the environments return."""
     envs = [make() for _ in range(n_episodes)]
-    obs = np.stack([env.reset(seed=seed + i)[0] for i, env in enumerate(envs)]).astype(np.float32)
+    first = []
+    for i, env in enumerate(envs):
+        o, info = env.reset(seed=seed + i)
+        if observe is not None:
+            observe(i, o, info)
+        first.append(o)
+    obs = np.stack(first).astype(np.float32)
     returns = np.zeros(n_episodes, dtype=np.float64)
     lengths = np.zeros(n_episodes, dtype=np.int64)
     active = np.arange(n_episodes)
@@ -85,7 +96,9 @@ def run_episodes(
         actions = np.asarray(policy(np.asarray(seen, dtype=np.float32)))
         still = []
         for j, i in enumerate(active):
-            o, r, term, trunc, _ = envs[i].step(actions[j])
+            o, r, term, trunc, info = envs[i].step(actions[j])
+            if observe is not None:
+                observe(int(i), o, info)
             returns[i] += r
             lengths[i] += 1
             obs[i] = o

@@ -182,6 +182,12 @@ def slice_seed(tree: Any, k: int) -> Any:
     return jax.tree_util.tree_map(lambda x: x[k], tree)
 
 
+def eval_seed(first_seed: int, step: int) -> int:
+    """The reset seed of the first episode of a run's evaluation at ``step`` (episode ``i`` gets this + i): one
+    stream per run and step, so re-evaluating a run's agent files at that seed reproduces the logged score."""
+    return first_seed * 1_000_003 + step
+
+
 @partial(jax.jit, static_argnames=("algo_name", "acfg"))
 def act_batch(state: Any, obs: jax.Array, algo_name: str, acfg: Any) -> jax.Array:
     """Deterministic actions of one seed's policy for raw observations; compiled once per config."""
@@ -345,7 +351,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
             # scored as the agent files will store them, so the committed files reproduce these numbers
             means, stds = evaluate_states(cfg.algo, acfg, stored_actors(states, cfg.weights_dtype), cfg.seeds,
                                           ds.env_id, cfg.eval_episodes,
-                                          eval_seed=cfg.seed * 1_000_003 + step, ref=ref)
+                                          eval_seed=eval_seed(cfg.seed, step), ref=ref)
             scores = means
             # the interval's whole cost (updates and evaluation, all seeds): what raorl.report.compute adds up
             wall_s = time.perf_counter() - t0
