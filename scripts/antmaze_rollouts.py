@@ -105,15 +105,15 @@ def dataset_start_cell(dataset_id: str, frame: Frame) -> tuple[StartCell, float]
 def rollout(env_id: str, policy, episodes: int, seed: int) -> list[Trace]:
     """Every episode to its end (goal, or the time limit), episode ``i`` reset with seed ``seed + i``, stepped as
     the evaluation steps them (one policy call per step for the episodes still running)."""
-    xy: dict[int, list[np.ndarray]] = {i: [] for i in range(episodes)}
-    last: dict[int, tuple[np.ndarray, dict]] = {}
+    seen: dict[int, list[np.ndarray]] = {i: [] for i in range(episodes)}
+    goals: dict[int, np.ndarray] = {}
 
     def observe(i: int, obs: np.ndarray, info: dict) -> None:
-        xy[i].append(obs[:2].copy())
-        last[i] = obs.copy(), info
+        seen[i].append(obs.copy())
+        goals[i] = np.asarray(info["goal"])
 
     run_episodes(lambda: make_env(env_id), policy, episodes, seed, observe=observe)
-    return [Trace(np.asarray(xy[i]), last[i][0], np.asarray(last[i][1]["goal"])) for i in range(episodes)]
+    return [Trace(np.asarray(seen[i])[:, :2], seen[i][-1], goals[i]) for i in range(episodes)]
 
 
 def plot(traces: list[Trace], frame: Frame, path: Path, title: str) -> None:
@@ -137,7 +137,7 @@ def plot(traces: list[Trace], frame: Frame, path: Path, title: str) -> None:
 
 
 def main() -> None:
-    from raorl.jsonl import read_rows
+    from raorl.report.runs import load_run_result
     from raorl.train import act_batch, eval_seed, load_run
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -165,11 +165,10 @@ def main() -> None:
               f"{frame.maze.eval_start}; {cell.commanded_here:,} ({cell.commanded_here / cell.transitions:.0%}) of "
               f"episodes commanded to that cell; {cell.leaving:,} of the others leave it")
     first = eval_seed(run.seeds[0], run.step) if args.seed is None else args.seed
-    logged = {int(row["seed"]): float(row["score_mean"]) for _, row in read_rows(args.run_dir / "metrics.jsonl")[0]
-              if int(row["step"]) == run.step}
+    logged = load_run_result(args.run_dir).final  # seed -> (step, score) of its last evaluation
+    algo = run.config["train"]["algo"]
     for k, seed in enumerate(run.seeds):
         state = run.state(k)
-        algo = run.config["train"]["algo"]
         traces = rollout(run.config["env_id"], lambda o, state=state: act_batch(state, o, algo, run.acfg),
                          args.episodes, first)
         rows = [summarise(t, frame) for t in traces]
@@ -177,7 +176,7 @@ def main() -> None:
               f"{first}-{first + args.episodes - 1}")
         reached = sum(r.reached for r in rows)
         print(f"  reached {reached}/{len(rows)} (x 100: {100 * reached / len(rows):.1f}; the score logged at step "
-              f"{run.step}: {logged.get(seed, float('nan')):.1f}), upright at the end "
+              f"{run.step}: {logged.get(seed, (0, float('nan')))[1]:.1f}), upright at the end "
               f"{sum(r.upright for r in rows)}/{len(rows)}")
         progress = np.bincount([r.path_progress for r in rows], minlength=rows[0].path_length)
         print(f"  furthest path cell (0 = start .. {rows[0].path_length - 1} = goal's cell): "

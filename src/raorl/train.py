@@ -195,13 +195,14 @@ def act_batch(state: Any, obs: jax.Array, algo_name: str, acfg: Any) -> jax.Arra
 
 
 def evaluate_states(algo_name: str, acfg: Any, states: Any, n_seeds: int, env_id: str,
-                    episodes: int, eval_seed: int, ref: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
-    """Normalised score (mean, std over episodes) of every seed's deterministic policy."""
+                    episodes: int, seed: int, ref: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised score (mean, std over episodes) of every seed's deterministic policy, episode ``i`` reset with
+    ``seed + i``."""
     means, stds = np.zeros(n_seeds), np.zeros(n_seeds)
     for k in range(n_seeds):
         state = slice_seed(states, k)
         policy = lambda o, state=state: act_batch(state, o, algo_name, acfg)  # noqa: E731
-        stats = run_episodes(lambda: make_env(env_id), policy, episodes, seed=eval_seed)
+        stats = run_episodes(lambda: make_env(env_id), policy, episodes, seed=seed)
         scores = normalized_score(stats.returns, *ref)
         means[k], stds[k] = scores.mean(), scores.std()
     return means, stds
@@ -351,7 +352,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
             # scored as the agent files will store them, so the committed files reproduce these numbers
             means, stds = evaluate_states(cfg.algo, acfg, stored_actors(states, cfg.weights_dtype), cfg.seeds,
                                           ds.env_id, cfg.eval_episodes,
-                                          eval_seed=eval_seed(cfg.seed, step), ref=ref)
+                                          seed=eval_seed(cfg.seed, step), ref=ref)
             scores = means
             # the interval's whole cost (updates and evaluation, all seeds): what raorl.report.compute adds up
             wall_s = time.perf_counter() - t0
@@ -487,7 +488,7 @@ def evaluate_run(run_dir: str | Path, episodes: int = 10, seed: int = 12345) -> 
     run = load_run(run_dir)
     c = run.config
     means, stds = evaluate_states(run.config["train"]["algo"], run.acfg, run.states, len(run.seeds), c["env_id"], episodes,
-                                  eval_seed=seed, ref=(c["ref_min_score"], c["ref_max_score"]))
+                                  seed=seed, ref=(c["ref_min_score"], c["ref_max_score"]))
     return {"run_dir": str(run_dir), "step": run.step, "seeds": run.seeds, "episodes": episodes,
             "score_mean": means.tolist(), "score_std": stds.tolist(),
             "mean_over_seeds": float(means.mean()), "std_over_seeds": float(means.std())}

@@ -119,10 +119,15 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
                        else f"{x.score.text()} {x.standing}")
         rows.append(row)
     below = [x for x in results if x.standing == "below the data"]
-    at: dict[str, list[str]] = {}
-    for x in results:
-        if x.standing == "at the data's level":
-            at.setdefault(x.dataset, []).append(x.method.label(overrides))
+
+    def methods_on(standing: Standing | None) -> str:
+        """'ReBRAC, IQL on d1; ReBRAC on d2' for the results of ``standing``, empty if none."""
+        by_dataset: dict[str, list[str]] = {}
+        for x in results:
+            if x.standing == standing:
+                by_dataset.setdefault(x.dataset, []).append(x.method.label(overrides))
+        return "; ".join(f"{', '.join(ms)} on {d}" for d, ms in by_dataset.items())
+
     if all(x.standing is None for x in results):
         verdict = f"No base algorithm has {MIN_SEEDS} finished seeds on a dataset yet, so none is judged."
     elif not below:
@@ -133,16 +138,11 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
                                for x in below)
                    + ". Where such a base is compared with its adversary version, the claim is read a second time "
                    "without these datasets.")
-    if at:
-        verdict += (" Not shown to exceed the data (the interval contains its level): "
-                    + "; ".join(f"{', '.join(ms)} on {d}" for d, ms in at.items()) + ".")
-    unjudged: dict[str, list[str]] = {}
-    for x in results:
-        if x.standing is None:
-            unjudged.setdefault(x.dataset, []).append(x.method.label(overrides))
+    if at := methods_on("at the data's level"):
+        verdict += f" Not shown to exceed the data (the interval contains its level): {at}."
+    unjudged = methods_on(None)
     if unjudged and any(x.standing is not None for x in results):  # else the verdict says none is judged
-        verdict += (f" Not judged yet (fewer than {MIN_SEEDS} finished seeds): "
-                    + "; ".join(f"{', '.join(ms)} on {d}" for d, ms in unjudged.items()) + ".")
+        verdict += f" Not judged yet (fewer than {MIN_SEEDS} finished seeds): {unjudged}."
     return ["## Did the base algorithms learn?", "",
             "Each base algorithm's mean final normalised score with its 95% stratified bootstrap interval over "
             "seeds (rliable), against the data's own level (the normalised mean return of its episodes; AntMaze: "
