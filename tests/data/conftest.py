@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 import warnings
 from collections.abc import Callable
+from contextlib import AbstractContextManager
 from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
+
+from raorl.data import DatasetError
 
 HOPPER_OBS, HOPPER_ACT = 11, 3
 MINARI_ID = "raorl/hopper/unit-v0"
@@ -42,6 +46,19 @@ def write_hdf5(path: Path, arrays: dict[str, np.ndarray]) -> Path:
         f.create_dataset("infos/qpos", data=np.zeros((1, 2)))  # extra D4RL keys must be ignored
         f.create_dataset("metadata/algorithm", data="SAC")
     return path
+
+
+@pytest.fixture
+def raises() -> Callable[..., AbstractContextManager]:
+    """``raises(path, field, *words)``: pytest.raises for a DatasetError whose message starts with the
+    file (and ``field '<field>': `` when a field is given) and contains every word (regexes)."""
+
+    def expect(path: Path | str, field: str | None, *words: str) -> AbstractContextManager:
+        where = re.escape(str(path))
+        pattern = f"^{where}: field '{re.escape(field)}': " if field else f"^{where}: "
+        return pytest.raises(DatasetError, match=pattern + "".join(f"(?=.*{w})" for w in words))
+
+    return expect
 
 
 @pytest.fixture

@@ -31,11 +31,6 @@ ANTMAZE_ID, PEN_ID = "D4RL/antmaze/umaze-v1", "D4RL/pen/human-v2"
 GYM_FRAME = Frame(MAZES["umaze"], d4rl=False)
 
 
-def raises(path: Path | str, field: str, *words: str):
-    pattern = f"^{re.escape(str(path))}: field '{re.escape(field)}': " + "".join(f"(?=.*{w})" for w in words)
-    return pytest.raises(DatasetError, match=pattern)
-
-
 ROWS = 12  # the write_d4rl fixture's file: 12 rows, a terminal at row 4 and a timeout at row 8
 
 
@@ -93,7 +88,7 @@ def test_d4rl_antmaze_file_under_d4rls_own_name(write_d4rl, isolated_roots: Path
     assert load(isolated_roots / "d4rl" / own).spec.level == "medium-play"
 
 
-def test_d4rl_antmaze_goal_is_required_and_checked(write_d4rl) -> None:
+def test_d4rl_antmaze_goal_is_required_and_checked(write_d4rl, raises) -> None:
     path = write_d4rl("antmaze-umaze-v2.hdf5", **sized(29, 8))
     with raises(path, "infos/goal", "missing"):
         load(path)
@@ -102,7 +97,7 @@ def test_d4rl_antmaze_goal_is_required_and_checked(write_d4rl) -> None:
         load(path)
 
 
-def test_d4rl_antmaze_observation_size(write_d4rl) -> None:
+def test_d4rl_antmaze_observation_size(write_d4rl, raises) -> None:
     path = write_d4rl("antmaze-large-play-v2.hdf5", **{**antmaze_arrays(), "observations": np.zeros((12, 27))})
     with raises(path, "observations", "raorl/antmaze-large-v2"):
         load(path)
@@ -111,7 +106,7 @@ def test_d4rl_antmaze_observation_size(write_d4rl) -> None:
 @SMALL
 @given(rows=st.integers(0, 20).filter(lambda n: n != ROWS), row=st.integers(0, ROWS - 1),
        bad=st.sampled_from([np.nan, np.inf]))
-def test_bad_goals_never_load(write_d4rl, rows: int, row: int, bad: float) -> None:
+def test_bad_goals_never_load(write_d4rl, rows: int, row: int, bad: float, raises) -> None:
     path = write_d4rl("antmaze-umaze-v2.hdf5", **antmaze_arrays(n_goal_rows=rows))
     with raises(path, "infos/goal", f"has {rows} rows"):
         load(path)
@@ -122,7 +117,7 @@ def test_bad_goals_never_load(write_d4rl, rows: int, row: int, bad: float) -> No
         load(path)
 
 
-def test_d4rl_adroit_file(write_d4rl) -> None:
+def test_d4rl_adroit_file(write_d4rl, raises) -> None:
     ds = load(write_d4rl("pen-cloned-v1.hdf5", **sized(45, 24)))
     assert ds.env_id == "raorl/pen-v1" and (ds.ref_min_score, ds.ref_max_score) == (96.262799, 3076.8331017826877)
     path = write_d4rl("door-expert-v1.hdf5", **sized(45, 24))
@@ -218,7 +213,7 @@ def test_frame_of_an_antmaze_dataset_is_its_evaluation_frame(name: str, maze: st
     assert frame_of(parse_spec("raorl/hopper/medium-v0")) is None and frame_of(parse_spec("antmaze.hdf5")) is None
 
 
-def test_minari_antmaze_with_another_evaluation_maze_is_refused(minari_copy) -> None:
+def test_minari_antmaze_with_another_evaluation_maze_is_refused(minari_copy, raises) -> None:
     folder = minari_copy(ANTMAZE_ID)
     meta = folder / "data" / "metadata.json"
     metadata = json.loads(meta.read_text())
@@ -229,7 +224,7 @@ def test_minari_antmaze_with_another_evaluation_maze_is_refused(minari_copy) -> 
         load(ANTMAZE_ID)
 
 
-def test_minari_antmaze_with_an_unreadable_evaluation_spec_is_refused(minari_copy) -> None:
+def test_minari_antmaze_with_an_unreadable_evaluation_spec_is_refused(minari_copy, raises) -> None:
     meta = minari_copy(ANTMAZE_ID) / "data" / "metadata.json"
     meta.write_text(json.dumps({**json.loads(meta.read_text()), "eval_env_spec": "{not json"}))
     with raises(meta, "eval_env_spec", "not a serialised Gymnasium EnvSpec"):
@@ -245,7 +240,7 @@ def test_minari_antmaze_and_adroit_are_normalised_with_d4rls_references(minari_c
         assert (ds.ref_min_score, ds.ref_max_score) == d4rl_ref
 
 
-def test_minari_antmaze_layout_errors(minari_copy) -> None:
+def test_minari_antmaze_layout_errors(minari_copy, raises) -> None:
     folder = minari_copy(ANTMAZE_ID)
     main, meta = folder / "data" / "main_data.hdf5", folder / "data" / "metadata.json"
     metadata = json.loads(meta.read_text())
