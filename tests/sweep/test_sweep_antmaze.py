@@ -1,4 +1,5 @@
-"""configs/sweeps/antmaze_cpu.yaml: loads, expands to its 18 trials, and resolves CORL's AntMaze values."""
+"""configs/sweeps/antmaze_cpu.yaml: loads, expands to its 18 trials, resolves CORL's AntMaze values, and gives
+the robustness evaluations to umaze's ReBRAC and RAORL trials only, without changing what they train."""
 
 from __future__ import annotations
 
@@ -23,3 +24,14 @@ def test_antmaze_cpu_spec() -> None:
     iql = algo_config(trials["antmaze-umaze-v0__iql__base__s1"].train, parse("raorl/antmaze/umaze-v0"))
     assert (iql.expectile, iql.temperature, iql.reward_bias, iql.reward_scale) == (0.9, 10.0, -1.0, 1.0)
     assert iql.batch_size == 256
+
+
+def test_antmaze_cpu_robustness_covers_umaze_rebrac_only() -> None:
+    trials = expand_grid(load_sweep_spec("antmaze_cpu"))
+    covered = {t.name: sorted(r.attack or r.dynamics for r in t.robustness) for t in trials if t.robustness}
+    assert covered == {f"antmaze-umaze-v0__rebrac__{arm}__s{s}": ["friction", "mass", "random"]
+                       for arm in ("raorl", "base") for s in range(3)}
+    # no min_q attack, so no trial is asked to keep its critic: the finished trials' training stands
+    assert not any(t.train.save_critic for t in trials)
+    random = next(r for t in trials for r in t.robustness if r.attack == "random")
+    assert (random.eps, random.episodes) == ((0.0, 0.025, 0.05, 0.075, 0.1), 20)

@@ -21,6 +21,21 @@
 #   fits; 250k would need 17.0 h. The paper trains 1M updates.
 # Scores: AntMaze's normalised score is the success rate x 100 (D4RL: reference 0 and 1); 20 episodes a
 # seed give a success rate to 5 points, CORL's 100 to 1.
+#
+# Robustness (added once the 18 trials had finished, before any robustness point was computed; the rules
+# are fixed here): `raorl sweep antmaze_cpu` again runs only these evaluations on the finished trials.
+# Only umaze, where ReBRAC and RAORL reached the goal in all 20 episodes of every seed (the base above its
+# data: a drop from there is measurable); on umaze-diverse ReBRAC is only at its data's level and the
+# nominal scores swing by up to 60 points between evaluations, so a drop there could not be told from that
+# noise. Every seed of both arms, 20 episodes a point (the training evaluation's count), D4RL's evaluation
+# start and goal:
+#   - the random observation attack, uniform in the L-inf ball of eps x the data's state std per dimension,
+#     at the paper's radii 0-0.1; the min_q attack of the paper's Figure 2 needs the critics, which these
+#     trials did not keep (their training would have to be rerun);
+#   - body masses and friction coefficients at 0.5-1.5 of nominal (RAPPO's protocol, as cpu_protocol_v2).
+# Claim judged as in the MuJoCo protocols: "RAORL degrades less than ReBRAC under the random attack" on
+# each seed's drop from eps 0 to its mean over the larger radii (raorl.report.claims). Cost measured
+# before: about 2-10 s a point (episodes end at the goal), 162 points, under 0.5 core-hours.
 name: antmaze_cpu
 steps: 200000
 batch_size: null     # CORL's 256 for both algorithms, from configs/
@@ -39,3 +54,22 @@ grids:
   - datasets: *umazes
     algorithms: [iql]
     adversary: [false]
+robustness:
+  - datasets: [raorl/antmaze/umaze-v0]
+    algorithms: [rebrac]
+    adversary: [true, false]
+    attack: random
+    eps: [0.0, 0.025, 0.05, 0.075, 0.1]
+    episodes: 20
+  - datasets: [raorl/antmaze/umaze-v0]
+    algorithms: [rebrac]
+    adversary: [true, false]
+    dynamics: mass
+    ratios: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
+    episodes: 20
+  - datasets: [raorl/antmaze/umaze-v0]
+    algorithms: [rebrac]
+    adversary: [true, false]
+    dynamics: friction
+    ratios: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
+    episodes: 20
