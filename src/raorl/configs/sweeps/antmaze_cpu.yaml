@@ -34,8 +34,9 @@
 #     trials did not keep (their training would have to be rerun);
 #   - body masses and friction coefficients at 0.5-1.5 of nominal (RAPPO's protocol, as cpu_protocol_v2).
 # Claim judged as in the MuJoCo protocols: "RAORL degrades less than ReBRAC under the random attack" on
-# each seed's drop from eps 0 to its mean over the larger radii (raorl.report.claims). Cost measured
-# before: about 2-10 s a point (episodes end at the goal), 162 points, under 0.5 core-hours.
+# each seed's drop from eps 0 to its mean over the larger radii (raorl.report.claims). Cost, estimated
+# from one point measured before (mass 0.5, 10 episodes: 7 s with start-up; episodes end at the goal):
+# 162 points of 20 episodes, under 0.5 core-hours.
 name: antmaze_cpu
 steps: 200000
 batch_size: null     # CORL's 256 for both algorithms, from configs/
