@@ -133,3 +133,46 @@ def test_antmaze_rollouts_start_cell_counts_staying_and_leaving_transitions() ->
     elsewhere[:, 0] = 8.0  # never in the start cell
     cell = rollouts.start_cell([stays, leaves, elsewhere], [(1, 1), (3, 1), (3, 1)], frame)
     assert (cell.transitions, cell.commanded_here, cell.leaving) == (5, 3, 1)
+
+
+def _friction_pairs(scores: dict[bool, dict[float, list[float]]]) -> list:
+    """(run, record) pairs as robustness_curves reads them: adversary -> ratio -> each seed's score."""
+    from types import SimpleNamespace
+
+    from raorl.report.runs import Method
+    from raorl.robustness import Condition
+
+    pairs = []
+    for adversary, by_ratio in scores.items():
+        run = SimpleNamespace(dataset="raorl/antmaze/umaze-v0", method=Method("rebrac", adversary),
+                              run_dir=Path(f"umaze__{'raorl' if adversary else 'base'}"))
+        for ratio, per_seed in by_ratio.items():
+            pairs += [(run, SimpleNamespace(condition=Condition("friction", friction_ratio=ratio), seed=s,
+                                            score_mean=v)) for s, v in enumerate(per_seed)]
+    return pairs
+
+
+def test_robustness_compare_means_probability_and_verdict() -> None:
+    compare = _load("robustness_compare").compare
+    pairs = _friction_pairs({
+        # ratio 1 lies outside the levels compared, 2.5 is RAORL's only: neither counts
+        True: {1.0: [0.0] * 3, 2.0: [100.0, 90.0, 80.0], 2.5: [0.0] * 3, 3.0: [80.0, 70.0, 90.0]},
+        False: {1.0: [100.0] * 3, 2.0: [60.0, 80.0, 100.0], 3.0: [80.0, 70.0, 90.0]},
+    })
+    text = "\n".join(compare(pairs, "RAORL", "ReBRAC", 1.5, 4.0))
+    assert "magnitudes 2, 3" in text
+    assert "| 2 | 90.0 ± 8.2 | 80.0 ± 16.3 |" in text
+    # per agent (seeds 0-2) the mean over ratios 2 and 3: RAORL 90, 80, 85; ReBRAC 70, 75, 95
+    assert "RAORL: mean over these magnitudes per agent 90.0, 80.0, 85.0 (mean 85.0)" in text
+    assert "ReBRAC: mean over these magnitudes per agent 70.0, 75.0, 95.0 (mean 80.0)" in text
+    # 6 of the 9 pairs favour RAORL
+    assert "P(RAORL > ReBRAC) = 0.67 [" in text and "**inconclusive**" in text
+
+
+def test_robustness_compare_holds_when_every_pair_favours_a() -> None:
+    compare = _load("robustness_compare").compare
+    pairs = _friction_pairs({True: {3.0: [90.0, 95.0, 100.0]}, False: {3.0: [50.0, 60.0, 70.0]}})
+    text = "\n".join(compare(pairs, "RAORL", "ReBRAC", 3.0, 3.0))
+    assert "P(RAORL > ReBRAC) = 1.00 [1.00, 1.00]: **held** (3 vs 3 agents)" in text
+    assert compare(pairs, "RAORL", "ReBRAC", 4.0, 5.0) == []
+    assert compare(pairs, "IQL+RA", "ReBRAC", 3.0, 3.0) == []

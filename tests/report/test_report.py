@@ -524,3 +524,16 @@ def test_attack_steps_other_than_the_default_are_a_sweep_of_their_own() -> None:
     assert Condition("min_q", eps=0.1, attack_order="first", attack_steps=10).label == "min_q (first order)"
     assert Condition("min_q", eps=0.1, attack_order="first", attack_steps=1).label == "min_q (first order, 1 step)"
     assert Condition("min_q", eps=0.1, attack_order="zero").label == "min_q (zero order)"
+
+
+def test_curve_within_and_means() -> None:
+    from raorl.report.tables import Curve
+
+    a, b = ("run_a", 0), ("run_b", 1)
+    curve = Curve({0.0: {a: 100.0, b: 90.0}, 0.05: {a: 80.0, b: 70.0}, 0.1: {a: 60.0}})
+    assert sorted(curve.within(0.0, 0.05).points) == [0.0, 0.05]
+    assert sorted(curve.within(0.05, 1.0).points) == [0.05, 0.1]
+    assert curve.within(0.0, 0.05).means() == {a: 90.0, b: 80.0}
+    # b was not evaluated at 0.1: only agents with every magnitude have a mean
+    assert curve.means() == {a: 80.0}
+    assert curve.within(0.2, 0.3).means() == {}

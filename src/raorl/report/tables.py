@@ -177,6 +177,18 @@ class Curve:
             return {}
         return {k: float(np.trapezoid([self.points[x][k] for x in xs], xs) / (xs[-1] - xs[0])) for k in agents}
 
+    def within(self, low: float, high: float) -> Curve:
+        """The curve at the magnitudes in [low, high] only."""
+        return Curve({x: at for x, at in self.points.items() if low <= x <= high})
+
+    def means(self) -> dict[SeedKey, float]:
+        """Each agent's mean score over the curve's magnitudes, each magnitude weighted alike (agents
+        evaluated at every one); empty for a curve with no magnitude."""
+        if not self.points:
+            return {}
+        xs, agents = self._complete()
+        return {k: float(np.mean([self.points[x][k] for x in xs])) for k in agents}
+
     def drops(self) -> dict[SeedKey, float]:
         """Each agent's score at the smallest magnitude minus its mean score over the larger ones."""
         xs, agents = self._complete()
