@@ -56,21 +56,21 @@ grids:
     algorithms: [iql]
     adversary: [false]
 robustness:
-  - datasets: [raorl/antmaze/umaze-v0]
+  - datasets: &umaze [raorl/antmaze/umaze-v0]
     algorithms: [rebrac]
     adversary: [true, false]
     attack: random
     eps: [0.0, 0.025, 0.05, 0.075, 0.1]
     episodes: 20
-  - datasets: [raorl/antmaze/umaze-v0]
+  - datasets: *umaze
     algorithms: [rebrac]
     adversary: [true, false]
     dynamics: mass
-    ratios: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
+    ratios: &ratios [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
     episodes: 20
-  - datasets: [raorl/antmaze/umaze-v0]
+  - datasets: *umaze
     algorithms: [rebrac]
     adversary: [true, false]
     dynamics: friction
-    ratios: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
+    ratios: *ratios
     episodes: 20
