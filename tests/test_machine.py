@@ -5,7 +5,7 @@ from __future__ import annotations
 import platform
 from pathlib import Path
 
-from raorl.machine import cpu_model
+from raorl.machine import cpu_identity, cpu_model
 
 
 def test_cpu_model_reads_the_first_model_name(tmp_path: Path) -> None:
@@ -21,3 +21,13 @@ def test_cpu_model_falls_back_without_a_model_name(tmp_path: Path) -> None:
     fallback = platform.processor() or "unknown"
     assert cpu_model(info) == fallback
     assert cpu_model(tmp_path / "missing") == fallback
+
+
+def test_cpu_identity_names_model_numbers_and_vector_width(tmp_path: Path) -> None:
+    info = tmp_path / "cpuinfo"
+    info.write_text("processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 17\n"
+                    "model name\t: AMD EPYC\nstepping\t: 1\nflags\t\t: fpu sse4_2 avx avx2 avx512f avx512bw\n\n"
+                    "processor\t: 1\ncpu family\t: 99\nmodel name\t: other\n")
+    assert cpu_identity(info) == f"AMD EPYC | family 25 model 17 stepping 1 | {platform.machine()} avx512f"
+    info.write_text("model name\t: Intel(R) Xeon(R) Processor\nflags\t\t: sse4_2 avx avx2\n")
+    assert cpu_identity(info) == f"Intel(R) Xeon(R) Processor | family ? model ? stepping ? | {platform.machine()} avx2"

@@ -1,5 +1,9 @@
 """The processor a run or a dataset build ran on, recorded beside them: a build's rollouts, and so its episodes,
-differ between CPUs (docs/datasets.md), so two runs of one dataset id may have trained on different data."""
+differ between CPUs (docs/datasets.md), so two runs of one dataset id may have trained on different data.
+
+XLA compiles for the host (its instruction set and LLVM's tuning for the CPU's family and model), so
+bit-exact results hold on one CPU identity (:func:`cpu_identity`), not on every CPU of a vendor or vector width.
+"""
 
 from __future__ import annotations
 
@@ -8,14 +12,42 @@ from pathlib import Path
 
 CPUINFO = Path("/proc/cpuinfo")
 
+VECTOR_ISAS: tuple[str, ...] = ("avx512f", "avx2", "avx", "sse4_2")
+"""x86 vector extensions from widest to narrowest; the first one a CPU has names its vector width."""
+
+
+def _first_processor(cpuinfo: Path) -> dict[str, str]:
+    """The key: value lines of the first processor of /proc/cpuinfo (empty when unreadable)."""
+    fields: dict[str, str] = {}
+    try:
+        text = cpuinfo.read_text()
+    except OSError:
+        return fields
+    for line in text.splitlines():
+        if not line.strip():
+            if fields:
+                break
+            continue
+        key, _, value = line.partition(":")
+        fields.setdefault(key.strip(), value.strip())
+    return fields
+
 
 def cpu_model(cpuinfo: Path = CPUINFO) -> str:
     """The CPU's model name (Linux's /proc/cpuinfo), else what :func:`platform.processor` says, else "unknown"."""
-    try:
-        for line in cpuinfo.read_text().splitlines():
-            key, _, value = line.partition(":")
-            if key.strip() == "model name" and value.strip():
-                return value.strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+    return _first_processor(cpuinfo).get("model name") or platform.processor() or "unknown"
+
+
+def cpu_identity(cpuinfo: Path = CPUINFO) -> str:
+    """What XLA's code generation depends on, as one string: model name, family/model/stepping and the widest
+    vector extension, e.g. ``AMD EPYC | family 25 model 17 stepping 1 | avx512f``.
+
+    Virtual machines often report a generic model name ("AMD EPYC", "Intel(R) Xeon(R) Processor") over several
+    CPU generations; the family and model numbers tell them apart. Fields /proc/cpuinfo lacks read "?".
+    """
+    fields = _first_processor(cpuinfo)
+    flags = set(fields.get("flags", "").split())
+    isa = next((f for f in VECTOR_ISAS if f in flags), "?")
+    numbers = " ".join(f"{k} {fields.get(f, '?')}" for k, f in (("family", "cpu family"), ("model", "model"),
+                                                                  ("stepping", "stepping")))
+    return f"{cpu_model(cpuinfo)} | {numbers} | {platform.machine() or '?'} {isa}"

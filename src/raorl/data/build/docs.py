@@ -115,7 +115,7 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
         "A build is deterministic on one machine but not across machines: the same command on another CPU"
         " rolls out other episodes, with the same recipe and nearly the same statistics (most likely float"
         " rounding that depends on the processor's instruction set, amplified by the contact dynamics: training"
-        " updates differ between AVX-512 and AVX2 CPUs too, tests/algos/test_recorded_updates.py). Example:"
+        " updates differ between CPU models too, even two with AVX-512, tests/algos/test_recorded_updates.py). Example:"
         " `raorl/antmaze/umaze-v0` reached its evaluation goal in 95.6% of its episodes (`raorl data info`)"
         " built on an Intel Xeon with AVX-512 and in 96.6% built on an AMD EPYC (AVX2). The tables here describe the files on the machine that ran"
         " `raorl data doc`. Every training run records its data's statistics in config.json (`data`,"
