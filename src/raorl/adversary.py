@@ -22,6 +22,7 @@ from typing import Any, Literal
 import jax
 import jax.numpy as jnp
 
+from raorl.commands.train import RadiusUnit
 from raorl.signed_gradient import signed_descent
 from raorl.validation import RULES, AtLeastOne, UnitInterval, check_fields
 
@@ -38,7 +39,10 @@ class AdversaryConfig:
     enabled: bool = True
     """Perturb next states and relax the Bellman target (RAORL); False trains the base algorithm."""
     eps_scale: UnitInterval = 0.05
-    """Radius as a fraction of the dataset's mean |s' - s| per dimension (paper: 0.03-0.1)."""
+    """Radius per dimension as a fraction of radius_unit (paper: 0.03-0.1 of the mean |s' - s|)."""
+    radius_unit: RadiusUnit = "state_change"
+    """What eps_scale is a fraction of, per state dimension: state_change = the dataset's mean |s' - s| (paper
+    Sec. 4.4); state_std = the dataset's state std (the unit `raorl robustness` attacks in)."""
     alpha: UnitInterval = 0.9
     """Weight of the clean target in the relaxed target, Eq. 7 (paper: 0.7-0.9; 1 = no adversary)."""
     method: Literal["fgsm", "pgd"] = "fgsm"
@@ -62,18 +66,28 @@ class AdversaryConfig:
         check_fields(self)
 
 
-def eps_from_stats(state_diff: Any, obs_std: Any, eps_scale: float, normalized: bool) -> Any:
-    """Per-dimension radius eps_scale * mean|s' - s| in the units the networks see (paper Sec. 4.4).
+def radius_scale(unit: RadiusUnit, state_diff: Any, state_std: Any) -> Any:
+    """The raw per-dimension scale that eps_scale multiplies: the dataset's mean |s' - s| (``state_change``,
+    paper Sec. 4.4) or its state std (``state_std``); both (obs_dim,) arrays of raw observations."""
+    if unit == "state_change":
+        return state_diff
+    if unit == "state_std":
+        return state_std
+    raise ValueError(f"radius_unit={unit!r}: choose state_change or state_std")
 
-    ``state_diff`` is measured on raw observations; when the train loop normalises states by
-    ``obs_std`` the radius is divided by it too, so the ball is the same set of raw states.
-    Works on numpy and jax arrays alike.
+
+def eps_from_stats(scale: Any, obs_std: Any, eps_scale: float, normalized: bool) -> Any:
+    """Per-dimension radius eps_scale * scale in the units the networks see (paper Sec. 4.4).
+
+    ``scale`` (:func:`radius_scale`: mean |s' - s| or the state std) is measured on raw observations; when the
+    train loop normalises states by ``obs_std`` the radius is divided by it too, so the ball is the same set of
+    raw states. Works on numpy and jax arrays alike.
     """
     if eps_scale < 0:
         raise ValueError(f"eps_scale={eps_scale}: must be >= 0")
-    if len(state_diff.shape) != 1 or state_diff.shape != obs_std.shape:
-        raise ValueError(f"state_diff, obs_std: expected equal (obs_dim,) shapes, got {state_diff.shape} and {obs_std.shape}")
-    eps = eps_scale * state_diff
+    if len(scale.shape) != 1 or scale.shape != obs_std.shape:
+        raise ValueError(f"scale, obs_std: expected equal (obs_dim,) shapes, got {scale.shape} and {obs_std.shape}")
+    eps = eps_scale * scale
     return eps / obs_std if normalized else eps
 
 

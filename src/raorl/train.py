@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 from flax.traverse_util import flatten_dict
 
-from raorl import algos
+from raorl import adversary, algos
 from raorl.checkpoint import atomic_write_bytes, load_state, save_state
 from raorl.commands.train import TrainConfig, WeightsDtype
 from raorl.curves import plot_score_curves
@@ -87,6 +87,8 @@ def algo_config(cfg: TrainConfig, dataset: DatasetSpec | str) -> Any:
         overrides["alpha"] = cfg.alpha
     if cfg.eps is not None:
         overrides["eps_scale"] = cfg.eps
+    if cfg.eps_unit is not None:
+        overrides["radius_unit"] = cfg.eps_unit
     overrides["adversary"] = cfg.adversary
     overrides["total_steps"] = cfg.steps
     return algos.get_config(cfg.algo, spec, algos.resolve_profile(cfg.profile, spec, cfg.steps), **overrides)
@@ -174,7 +176,8 @@ def init_states(algo: ModuleType, acfg: Any, seed: int, n_seeds: int, ds: Transi
     # the raw observation range bounds adv(s') when the adversary's clip_to_data is on
     bounds = (np.minimum(ds.observations.min(0), ds.next_observations.min(0)),
               np.maximum(ds.observations.max(0), ds.next_observations.max(0)))
-    init = jax.jit(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, mean, std, ds.stats.state_diff, bounds)))
+    radius = adversary.radius_scale(acfg.adversary.radius_unit, ds.stats.state_diff, ds.stats.obs_std)
+    init = jax.jit(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, mean, std, radius, bounds)))
     return init(init_keys), loop_keys
 
 
@@ -308,7 +311,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         record = json.loads((run_dir / "config.json").read_text())
         saved = record["train"]
         # steps too: it sets IQL's learning-rate schedule and the profile, so a longer resume is not the longer run
-        for key in ("dataset", "algo", "adversary", "alpha", "eps", "steps", "seeds", "seed", "batch_size", "eval_every",
+        for key in ("dataset", "algo", "adversary", "alpha", "eps", "eps_unit", "steps", "seeds", "seed", "batch_size", "eval_every",
                     "eval_episodes", "set", "weights_dtype", "save_critic", "profile"):
             before = saved.get(key, jsonable(getattr(TrainConfig, key)))
             if jsonable(getattr(cfg, key)) != before:

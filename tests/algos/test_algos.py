@@ -143,7 +143,7 @@ VMAPPED = {name: jax.jit(jax.vmap(m.update, in_axes=(0, None, None)), static_arg
 def init_seeds(algo: str, cfg: Any, n: int = 2) -> Any:
     """States of ``n`` seeds along a leading axis, as the train loop builds them."""
     init = partial(ALGOS[algo].init, obs_dim=OBS_DIM, act_dim=ACT_DIM, cfg=cfg, obs_mean=np.zeros(OBS_DIM),
-                   obs_std=np.ones(OBS_DIM), state_diff=np.linspace(0.1, 1.0, OBS_DIM, dtype=np.float32))
+                   obs_std=np.ones(OBS_DIM), radius=np.linspace(0.1, 1.0, OBS_DIM, dtype=np.float32))
     return jax.vmap(init)(jax.random.split(jax.random.PRNGKey(0), n))
 
 

@@ -17,7 +17,7 @@ Override names are the Config's field names, plus, for its ``adversary`` field:
 
 * ``adversary=True/False``: switch the relaxed state adversary on or off (``enabled``);
 * the AdversaryConfig field names themselves: ``eps_scale``, ``alpha``, ``method``, ``pgd_steps``,
-  ``pgd_random_start``, ``action``, ``penalty_at``, ``clip_to_data``.
+  ``pgd_random_start``, ``action``, ``penalty_at``, ``clip_to_data``, ``radius_unit``.
 
 Values are checked by :mod:`raorl.validation` against the rules the Config fields declare; any
 problem raises a one-line ``ValueError`` naming the file (or ``overrides``) and the field.

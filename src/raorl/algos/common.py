@@ -54,21 +54,22 @@ def observation_fields(
     normalize_states: bool,
     obs_mean: Any,
     obs_std: Any,
-    state_diff: Any,
+    radius: Any,
     obs_bounds: tuple[Any, Any] | None,
 ) -> dict[str, jax.Array]:
     """obs_mean, obs_std, adv_eps, adv_low, adv_high for a State, all (obs_dim,) in network units.
 
     ``obs_mean``/``obs_std`` are the transform the train loop applied to the batches (zeros and
     ones when the config does not normalise states); ``act`` and ``q_value`` apply the same one to
-    raw observations. ``obs_bounds`` is the dataset's raw (low, high) observation range, needed
+    raw observations. ``radius`` is the raw per-dimension scale of the adversary's radius
+    (:func:`raorl.adversary.radius_scale` for ``adversary.radius_unit``). ``obs_bounds`` is the dataset's raw (low, high) observation range, needed
     only for ``clip_to_data``; without it the bounds are infinite.
     """
     mean, std = jnp.asarray(obs_mean, jnp.float32), jnp.asarray(obs_std, jnp.float32)
-    if mean.ndim != 1 or mean.shape != std.shape or jnp.shape(state_diff) != mean.shape:
+    if mean.ndim != 1 or mean.shape != std.shape or jnp.shape(radius) != mean.shape:
         raise ValueError(
-            f"obs_mean, obs_std, state_diff: expected equal (obs_dim,) shapes, got "
-            f"{mean.shape}, {std.shape}, {jnp.shape(state_diff)}"
+            f"obs_mean, obs_std, radius: expected equal (obs_dim,) shapes, got "
+            f"{mean.shape}, {std.shape}, {jnp.shape(radius)}"
         )
     if obs_bounds is None:
         if adversary.enabled and adversary.clip_to_data:
@@ -79,7 +80,7 @@ def observation_fields(
         if low.shape != mean.shape or high.shape != mean.shape:
             raise ValueError(f"obs_bounds: expected two arrays of shape {mean.shape}, got {low.shape}, {high.shape}")
         low, high = (low - mean) / std, (high - mean) / std
-    eps = eps_from_stats(jnp.asarray(state_diff, jnp.float32), std, adversary.eps_scale, normalize_states)
+    eps = eps_from_stats(jnp.asarray(radius, jnp.float32), std, adversary.eps_scale, normalize_states)
     return {"obs_mean": mean, "obs_std": std, "adv_eps": eps, "adv_low": low, "adv_high": high}
 
 

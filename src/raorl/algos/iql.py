@@ -62,7 +62,7 @@ class State(struct.PyTreeNode):
     obs_mean: jax.Array
     obs_std: jax.Array
     adv_eps: jax.Array
-    """Adversary radius per state dimension in network units, fixed at init from cfg.adversary.eps_scale."""
+    """Adversary radius per state dimension in network units, fixed at init from cfg.adversary (eps_scale x radius_unit)."""
     adv_low: jax.Array
     adv_high: jax.Array
     """Dataset observation range in network units (infinite unless given; used by clip_to_data)."""
@@ -96,10 +96,11 @@ def init(
     cfg: Config,
     obs_mean: Any,
     obs_std: Any,
-    state_diff: Any,
+    radius: Any,
     obs_bounds: tuple[Any, Any] | None = None,
 ) -> State:
-    """Fresh networks (target critics equal to the critics) and optimiser states."""
+    """Fresh networks (target critics equal to the critics) and optimiser states; ``radius`` is the raw
+    per-dimension scale of the adversary's radius (raorl.adversary.radius_scale)."""
     actor, critic, value = networks(act_dim, cfg)
     actor_tx, critic_tx, value_tx = optimisers(cfg)
     k_actor, k_critic, k_value, key = jax.random.split(key, 4)
@@ -117,7 +118,7 @@ def init(
         value_opt=value_tx.init(value_params),
         step=jnp.zeros((), jnp.int32),
         key=key,
-        **observation_fields(cfg.adversary, cfg.normalize_states, obs_mean, obs_std, state_diff, obs_bounds),
+        **observation_fields(cfg.adversary, cfg.normalize_states, obs_mean, obs_std, radius, obs_bounds),
         act_dim=act_dim,
         actor_tx=actor_tx,
         critic_tx=critic_tx,

@@ -72,7 +72,7 @@ class State(struct.PyTreeNode):
     obs_mean: jax.Array
     obs_std: jax.Array
     adv_eps: jax.Array
-    """Adversary radius per state dimension in network units, fixed at init from cfg.adversary.eps_scale."""
+    """Adversary radius per state dimension in network units, fixed at init from cfg.adversary (eps_scale x radius_unit)."""
     adv_low: jax.Array
     adv_high: jax.Array
     """Dataset observation range in network units (infinite unless given; used by clip_to_data)."""
@@ -100,10 +100,11 @@ def init(
     cfg: TD3Base,
     obs_mean: Any,
     obs_std: Any,
-    state_diff: Any,
+    radius: Any,
     obs_bounds: tuple[Any, Any] | None = None,
 ) -> State:
-    """Fresh networks (targets equal to the online networks, as in CORL) and optimiser states."""
+    """Fresh networks (targets equal to the online networks, as in CORL) and optimiser states; ``radius`` is the raw
+    per-dimension scale of the adversary's radius (raorl.adversary.radius_scale)."""
     actor, critic = networks(act_dim, cfg)
     actor_tx, critic_tx = optimisers(cfg)
     k_actor, k_critic, key = jax.random.split(key, 3)
@@ -119,7 +120,7 @@ def init(
         critic_opt=critic_tx.init(critic_params),
         step=jnp.zeros((), jnp.int32),
         key=key,
-        **observation_fields(cfg.adversary, cfg.normalize_states, obs_mean, obs_std, state_diff, obs_bounds),
+        **observation_fields(cfg.adversary, cfg.normalize_states, obs_mean, obs_std, radius, obs_bounds),
         act_dim=act_dim,
         actor_tx=actor_tx,
         critic_tx=critic_tx,

@@ -8,6 +8,9 @@ from typing import Literal
 
 from raorl.validation import RULES, AtLeastOne, UnitInterval, check_fields
 
+RadiusUnit = Literal["state_change", "state_std"]
+"""What the adversary's eps_scale is a fraction of, per state dimension (raorl.adversary.radius_scale)."""
+
 WeightsDtype = Literal["float16", "float32"]
 """Precision of the weights in a run's agent files."""
 Profile = Literal["auto", "d4rl-1m", "cpu-60k"]
@@ -35,7 +38,10 @@ class TrainConfig:
     alpha: UnitInterval | None = None
     """Relaxation weight of the clean target (paper Eq. 7); default from configs/."""
     eps: UnitInterval | None = None
-    """Adversary radius as a fraction of the mean |s'-s| per dimension; default from configs/."""
+    """Adversary radius per state dimension, as a fraction of --eps-unit; default from configs/."""
+    eps_unit: RadiusUnit | None = None
+    """What --eps is a fraction of, per state dimension: state_change = the dataset's mean |s'-s| (the paper's
+    unit and the default), state_std = the dataset's state std (the unit raorl robustness attacks in)."""
     steps: AtLeastOne = 20_000
     """Gradient updates per seed (the paper uses 1_000_000; the default is the quick start)."""
     seeds: AtLeastOne = 1

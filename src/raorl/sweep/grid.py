@@ -25,13 +25,14 @@ class Trial:
     """Robustness sweeps evaluated on this trial after training."""
 
 
-def variant_tag(adversary: bool, eps: float | None, alpha: float | None) -> str:
-    """``base``, ``raorl`` (per-dataset defaults) or e.g. ``raorl_eps0.05_alpha0.9``."""
+def variant_tag(adversary: bool, eps: float | None, alpha: float | None, eps_unit: str | None = None) -> str:
+    """``base``, ``raorl`` (per-dataset defaults) or e.g. ``raorl_eps0.05_alpha0.9``; a radius in state std units
+    reads ``eps0.03std``."""
     if not adversary:
         return "base"
     parts = ["raorl"]
     if eps is not None:
-        parts.append(f"eps{eps:g}")
+        parts.append(f"eps{eps:g}{'std' if eps_unit == 'state_std' else ''}")
     if alpha is not None:
         parts.append(f"alpha{alpha:g}")
     return "_".join(parts)
@@ -64,7 +65,8 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                     for eps, alpha in pairs:
                         for first, n in seed_groups(spec):
                             seeds = f"s{seed_range(first, n)}"
-                            parts = [parse_spec(dataset).slug, algo, variant_tag(adversary, eps, alpha)]
+                            unit = grid.eps_unit if adversary else None
+                            parts = [parse_spec(dataset).slug, algo, variant_tag(adversary, eps, alpha, unit)]
                             name = "__".join([*parts, *([grid.tag] if grid.tag else []), seeds])
                             if name in trials:
                                 raise ValueError(f"grids[{g}] repeats trial {name}; give the grids distinct `tag`s")
@@ -73,7 +75,7 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                             attacked = any(r.attack == "min_q" for r in robust)
                             cfg = dataclasses.replace(
                                 spec.train, dataset=_dataset_ref(dataset), algo=algo, adversary=adversary,
-                                alpha=alpha, eps=eps, seeds=n, seed=first, set=spec.train.set + grid.set,
+                                alpha=alpha, eps=eps, eps_unit=unit, seeds=n, seed=first, set=spec.train.set + grid.set,
                                 save_critic=spec.save_critics == "all" or attacked)
                             trials[name] = Trial(name, cfg, robust)
     return list(trials.values())

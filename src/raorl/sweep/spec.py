@@ -18,7 +18,7 @@ from typing import Annotated, Any, Literal
 import pydantic
 
 from raorl.robustness_grid import RobustnessGrid
-from raorl.commands.train import Algorithm, TrainConfig
+from raorl.commands.train import Algorithm, RadiusUnit, TrainConfig
 from raorl.validation import (
     RULES,
     AtLeastOne,
@@ -54,7 +54,10 @@ class GridSpec:
     adversary: Distinct[bool] = (True,)
     """Train with the relaxed state adversary (true), the base algorithm (false), or both."""
     eps: Distinct[UnitInterval | None] = (None,)
-    """Adversary radii (fraction of the mean |s'-s|); null = the per-dataset default of configs/."""
+    """Adversary radii (fractions of eps_unit); null = the per-dataset default of configs/."""
+    eps_unit: RadiusUnit | None = None
+    """What this grid's eps values are fractions of: state_change (mean |s'-s|, the paper's) or state_std;
+    null = configs/' default (state_change)."""
     alpha: Distinct[UnitInterval | None] = (None,)
     """Relaxation weights of the clean target (paper Eq. 7); null = the per-dataset default."""
     set: tuple[str, ...] = ()
