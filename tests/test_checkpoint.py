@@ -37,3 +37,20 @@ def test_state_round_trip(tmp_path: Path) -> None:
     back = load_state(tmp_path / "s.msgpack", {"step": jnp.int32(0), "moments": (jnp.ones(4), jnp.ones(4))})
     assert int(back["step"]) == 3
     np.testing.assert_array_equal(back["moments"][1], np.arange(4.0))
+
+
+def test_atomic_writes_follow_the_umask(tmp_path: Path) -> None:
+    import os
+    import stat
+
+    from raorl.checkpoint import atomic_write_bytes
+
+    old = os.umask(0o022)
+    try:
+        atomic_write_bytes(tmp_path / "shared.json", b"{}")
+        os.umask(0o077)
+        atomic_write_bytes(tmp_path / "private.json", b"{}")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "shared.json").stat().st_mode) == 0o644  # readable by colleagues, as open() does
+    assert stat.S_IMODE((tmp_path / "private.json").stat().st_mode) == 0o600

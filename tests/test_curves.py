@@ -33,3 +33,16 @@ def test_mean_line_and_std_band_per_label(tmp_path: Path, monkeypatch) -> None:
     assert np.isclose(ys.min(), 10.0) and np.isclose(ys.max(), 50.0)  # mean +- std (5 and 10)
     np.testing.assert_allclose(rebrac.get_ydata(), [15.0])
     assert ax.get_title() == "hopper"
+
+
+def test_the_data_level_is_a_dashed_line(tmp_path: Path, monkeypatch) -> None:
+    seen = {}
+    real = curves.Figure.savefig
+    monkeypatch.setattr(curves.Figure, "savefig", lambda fig, path, **kw: (seen.setdefault("fig", fig),
+                                                                           real(fig, path, **kw))[1])
+    rows = [{"step": 5, "seed": 0, "score_mean": 30.0}]
+    curves.plot_score_curves({"RAORL": rows}, tmp_path / "c.png", "hopper", data_level=28.6)
+    lines = seen["fig"].axes[0].get_lines()
+    level = [line for line in lines if line.get_linestyle() == "--"]
+    assert len(lines) == 2 and len(level) == 1
+    assert list(level[0].get_ydata()) == [28.6, 28.6] and level[0].get_label() == "the data's level (28.6)"

@@ -88,12 +88,7 @@ def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Pat
     s_full, s_res = load_checkpoint(full.run_dir)[0], load_checkpoint(resumed.run_dir)[0]
     for x, y in zip(jax.tree_util.tree_leaves(s_full), jax.tree_util.tree_leaves(s_res)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
-    rows_full = (full.run_dir / "metrics.jsonl").read_text().splitlines()
-    rows_res = (resumed.run_dir / "metrics.jsonl").read_text().splitlines()
-    # timings differ between any two runs; everything else must not
-    drop = lambda rows: [{k: v for k, v in json.loads(r).items() if k not in ("updates_per_s", "wall_s")}  # noqa: E731
-                         for r in rows]
-    assert drop(rows_full) == drop(rows_res)
+    assert drop_timings(full.run_dir / "metrics.jsonl") == drop_timings(resumed.run_dir / "metrics.jsonl")
 
 
 def test_resume_rejects_changed_config(hopper_hdf5: Path, tmp_path: Path) -> None:
@@ -102,9 +97,45 @@ def test_resume_rejects_changed_config(hopper_hdf5: Path, tmp_path: Path) -> Non
         train(tiny_cfg(hopper_hdf5, tmp_path / "r", steps=20, batch_size=64, resume=True), progress=False)
     with pytest.raises(FileExistsError):
         train(tiny_cfg(hopper_hdf5, tmp_path / "r"), progress=False)
-    # a longer resume would train on another IQL schedule and profile than config.json records
-    with pytest.raises(ValueError, match="steps differs from the saved run"):
-        train(tiny_cfg(hopper_hdf5, tmp_path / "r", steps=40, resume=True), progress=False)
+    with pytest.raises(ValueError, match=r"steps differs from the saved run \(20\) \(a run can be extended"):
+        train(tiny_cfg(hopper_hdf5, tmp_path / "r", steps=10, resume=True), progress=False)
+
+
+def drop_timings(path: Path) -> list[dict]:
+    """metrics.jsonl's rows without the timings, which differ between any two runs."""
+    return [{k: v for k, v in json.loads(r).items() if k not in ("updates_per_s", "wall_s")}
+            for r in path.read_text().splitlines()]
+
+
+@pytest.mark.parametrize("algo", ["rebrac", "td3bc"])
+def test_extending_a_finished_run_equals_the_longer_run(algo: str, hopper_hdf5: Path, tmp_path: Path) -> None:
+    longer = train(tiny_cfg(hopper_hdf5, tmp_path / "long", algo=algo, steps=80), progress=False)
+    train(tiny_cfg(hopper_hdf5, tmp_path / "ext", algo=algo, steps=40), progress=False)
+    extended = train(tiny_cfg(hopper_hdf5, tmp_path / "ext", algo=algo, steps=80, resume=True), progress=False)
+    assert extended.step == 80
+    for x, y in zip(jax.tree_util.tree_leaves(load_checkpoint(longer.run_dir)[0]),
+                    jax.tree_util.tree_leaves(load_checkpoint(extended.run_dir)[0])):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    assert drop_timings(longer.run_dir / "metrics.jsonl") == drop_timings(extended.run_dir / "metrics.jsonl")
+    assert (longer.run_dir / "agent_seed0.safetensors").read_bytes() == \
+        (extended.run_dir / "agent_seed0.safetensors").read_bytes()
+    record = json.loads((extended.run_dir / "config.json").read_text())
+    assert record["extended"] == [{"steps_before": 40, "steps": 80}]
+    assert record["train"]["steps"] == record["algo"]["total_steps"] == 80
+    # config.json now describes the longer run: it resumes as such
+    assert train(tiny_cfg(hopper_hdf5, tmp_path / "ext", algo=algo, steps=80, resume=True), progress=False).step == 80
+
+
+def test_extending_iql_is_refused_with_the_reason(hopper_hdf5: Path, tmp_path: Path) -> None:
+    train(tiny_cfg(hopper_hdf5, tmp_path / "r", algo="iql", steps=20), progress=False)
+    with pytest.raises(ValueError, match=r"steps: iql's learning-rate schedule was set for the saved run's 20 updates"
+                                         r".*--steps 40 and another --out"):
+        train(tiny_cfg(hopper_hdf5, tmp_path / "r", algo="iql", steps=40, resume=True), progress=False)
+
+
+def test_resume_needs_the_run_directory(hopper_hdf5: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["train", "--dataset", str(hopper_hdf5), "--resume"]) == 2
+    assert "--resume: give the run directory to continue with --out" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("block, field, value", [("algo", "actor_bc", 0.5), ("data", "transitions", 7)])
@@ -176,7 +207,12 @@ def test_nan_guard_keeps_last_good_checkpoint(hopper_hdf5: Path, tmp_path: Path,
 def test_eval_command(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     res = train(tiny_cfg(hopper_hdf5, tmp_path / "e", steps=20), progress=False)
     assert main(["eval", str(res.run_dir), "--episodes", "2"]) == 0
-    assert "mean over seeds" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "seed 0: normalised score" in printed and "over seeds" not in printed  # one seed: no spread over seeds
+    assert main(["eval", str(tmp_path / "nope")]) == 2
+    assert f"run directory {tmp_path / 'nope'}: no such file or directory" in capsys.readouterr().err
+    assert main(["eval", str(tmp_path)]) == 2  # exists, but is no run
+    assert "config.json is missing" in capsys.readouterr().err
 
 
 def test_bad_override_is_one_line(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -212,3 +248,46 @@ def test_clip_to_data_trains(hopper_hdf5: Path, tmp_path: Path) -> None:
     res = train(tiny_cfg(hopper_hdf5, tmp_path / "clip", steps=20, set=TINY + ("clip_to_data=true",)), progress=False)
     assert res.step == 20 and np.all(np.isfinite(res.scores))
     assert load_run(res.run_dir).acfg.adversary.clip_to_data
+
+
+HOLD_AFTER_FIRST_CHECKPOINT = """
+import json, sys, time
+from pathlib import Path
+import raorl.train as t
+real_save = t.save_state
+def save_then_hold(*args, **kwargs):
+    real_save(*args, **kwargs)
+    print("checkpointed", flush=True)
+    time.sleep(600)
+t.save_state = save_then_hold
+t.train(t.TrainConfig(**json.loads(sys.argv[1])), progress=False)
+"""
+
+
+def test_one_writer_per_run_directory(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    fields = dict(dataset=str(hopper_hdf5), out=str(out), steps=40, eval_every=20, eval_episodes=1, batch_size=32,
+                  set=list(TINY))
+    other = subprocess.Popen([sys.executable, "-c", HOLD_AFTER_FIRST_CHECKPOINT, json.dumps(fields)],
+                             stdout=subprocess.PIPE, text=True)
+    try:
+        assert other.stdout is not None and other.stdout.readline().strip() == "checkpointed"
+        flags = ["train", "--dataset", str(hopper_hdf5), "--steps", "40", "--eval-every", "20", "--eval-episodes",
+                 "1", "--batch-size", "32", "--set", *TINY, "--out", str(out)]
+        for extra in ([], ["--resume"]):  # a second terminal, a retried job: both refused at once
+            assert main([*flags, *extra]) == 1
+            err = capsys.readouterr().err
+            assert f"another process (pid {other.pid} " in err and f"is training into {out}" in err
+        assert len((out / "metrics.jsonl").read_text().splitlines()) == 1  # nothing written by the refused ones
+    finally:
+        other.send_signal(signal.SIGKILL)
+        other.wait()
+    # the killed process's LOCK file stays behind; its flock went with the process, so the resume runs
+    assert (out / "LOCK").exists()
+    resumed = train(tiny_cfg(hopper_hdf5, out, resume=True), progress=False)
+    assert resumed.step == 40
+    assert [json.loads(r)["step"] for r in (out / "metrics.jsonl").read_text().splitlines()] == [20, 40]

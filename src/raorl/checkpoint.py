@@ -26,6 +26,13 @@ from safetensors.numpy import load_file, save
 T = TypeVar("T")
 
 
+def _umask() -> int:
+    """The process's umask (reading it means setting it: set it straight back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -36,6 +43,8 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             # on disk before the rename, so a power loss cannot leave the new name on an empty file
             f.flush()
             os.fsync(f.fileno())
+        # mkstemp creates the file 0600: give it the mode a plain open() would, so colleagues can read a shared run
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -50,7 +50,8 @@ def _cmd_eval(args: EvalArgs) -> None:
     res = evaluate_run(args.run_dir, episodes=args.episodes, seed=args.seed)
     for seed, m, s in zip(res["seeds"], res["score_mean"], res["score_std"]):
         print(f"seed {seed}: normalised score {m:.1f} ± {s:.1f} over {args.episodes} episodes")
-    print(f"mean over seeds: {res['mean_over_seeds']:.1f} ± {res['std_over_seeds']:.1f} (step {res['step']})")
+    if len(res["seeds"]) > 1:
+        print(f"mean over seeds: {res['mean_over_seeds']:.1f} ± {res['std_over_seeds']:.1f} (step {res['step']})")
 
 
 def _cmd_export(args: ExportArgs) -> None:

@@ -14,8 +14,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 
-def plot_score_curves(lines: Mapping[str, Iterable[Mapping[str, Any]]], path: Path, title: str) -> Path:
-    """One line per label from its metrics.jsonl rows (``step``, ``score_mean``, any seeds), saved to ``path``."""
+def plot_score_curves(lines: Mapping[str, Iterable[Mapping[str, Any]]], path: Path, title: str,
+                      data_level: float | None = None) -> Path:
+    """One line per label from its metrics.jsonl rows (``step``, ``score_mean``, any seeds), saved to ``path``;
+    ``data_level`` (the training data's own normalised level) as a dashed horizontal line."""
     fig = Figure(figsize=(6, 4), layout="constrained")
     ax = fig.subplots()
     for label, history in lines.items():
@@ -25,6 +27,8 @@ def plot_score_curves(lines: Mapping[str, Iterable[Mapping[str, Any]]], path: Pa
         mean, std = np.array([np.mean(v) for v in vals]), np.array([np.std(v) for v in vals])
         (line,) = ax.plot(steps, mean, label=label)
         ax.fill_between(steps, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+    if data_level is not None:
+        ax.axhline(data_level, color="0.4", linestyle="--", linewidth=1, label=f"the data's level ({data_level:.1f})")
     ax.set_xlabel("updates")
     ax.set_ylabel("normalised score")
     ax.set_title(title, fontsize=9)

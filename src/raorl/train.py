@@ -34,6 +34,7 @@ from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.jsonl import append_rows, read_rows, write_rows
 from raorl.machine import cpu_model
+from raorl.run_lock import run_lock
 from raorl.run_files import (
     AgentWeights,
     agent_files,
@@ -256,6 +257,50 @@ def first_difference(saved: Any, now: Any, path: str) -> str | None:
     return None if saved == now else f"{path} was {saved!r} when the run started, now {now!r}"
 
 
+RESUME_FIELDS: tuple[str, ...] = ("dataset", "algo", "adversary", "alpha", "eps", "eps_unit", "steps", "seeds", "seed",
+                                  "batch_size", "eval_every", "eval_episodes", "set", "weights_dtype", "save_critic")
+"""The TrainConfig fields a resume must repeat; ``steps`` may grow where the algorithm's schedule allows, and
+``profile`` must resolve to the saved run's (:func:`check_resume`)."""
+
+
+def check_resume(record: dict[str, Any], cfg: TrainConfig, acfg: Any, ds: TransitionDataset, algo: ModuleType,
+                 run_dir: Path) -> int | None:
+    """Refuse a resume that would continue another run than config.json's ``record``, naming the field; returns the
+    saved number of steps when ``cfg`` extends the run to more (None when it continues it as it was).
+
+    More steps continue the run only where no schedule depends on the total (``algo.SCHEDULE_USES_TOTAL_STEPS``):
+    then the extended run equals one trained to the larger number from the start.
+    """
+    saved = record["train"]
+    extended_from = None
+    for key in RESUME_FIELDS:
+        before = saved.get(key, jsonable(getattr(TrainConfig, key)))
+        now = jsonable(getattr(cfg, key))
+        if key == "steps" and now > before:
+            if algo.SCHEDULE_USES_TOTAL_STEPS:
+                raise ValueError(f"--resume: steps: {cfg.algo}'s learning-rate schedule was set for the saved run's "
+                                 f"{before} updates, so {now} would not be that run continued; train a new run with "
+                                 f"--steps {now} and another --out")
+            extended_from = before
+        elif now != before:
+            hint = " (a run can be extended to more steps, not cut to fewer)" if key == "steps" else ""
+            raise ValueError(f"--resume: {key} differs from the saved run ({before!r}){hint}")
+    profile = algos.resolve_profile(cfg.profile, ds.spec, cfg.steps)
+    if "profile" in record and profile != record["profile"]:
+        raise ValueError(f"--resume: profile: {cfg.profile} means {profile} at {cfg.steps} updates, but the saved run "
+                         f"trained with {record['profile']}; pass --profile {record['profile']} to continue it")
+    # the same flags resolve through today's configs/ and dataset: an edited YAML or a rebuilt dataset
+    # would continue another run than the one config.json describes
+    algo_now = jsonable(acfg)
+    if extended_from is not None:
+        algo_now = {**algo_now, "total_steps": record.get("algo", {}).get("total_steps", algo_now["total_steps"])}
+    for block, now_block in (("algo", algo_now), ("data", data_record(ds))):
+        diff = first_difference(record.get(block, {}), now_block, block)
+        if diff is not None:
+            raise ValueError(f"--resume: {run_dir / 'config.json'}: {diff}; start a new run with another --out")
+    return extended_from
+
+
 def data_record(ds: TransitionDataset) -> dict[str, Any]:
     """config.json's ``data``: the training data's size and own level (TransitionDataset.data_level), which the
     report sets each result against (a base algorithm that ends below its data has not learned)."""
@@ -278,11 +323,25 @@ def save_agents(run_dir: Path, states: Any, first_seed: int, dtype: WeightsDtype
             obs_std=np.asarray(s.obs_std), dtype=dtype))
 
 
-def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainResult:
-    """Run (or resume) training; see the module docstring for the structure."""
+def train(cfg: TrainConfig, log: Any = print, progress: bool = True, hold_lock: bool = True) -> TrainResult:
+    """Run (or resume) training; see the module docstring for the structure.
+
+    The run directory's lock (:func:`raorl.run_lock.run_lock`) is held throughout, so a second process training
+    into it fails at once with :class:`raorl.run_lock.RunBusy`; ``hold_lock=False`` is for a caller that holds it
+    already (a sweep's trial).
+    """
+    if cfg.resume and not cfg.out:
+        raise ValueError("--resume: give the run directory to continue with --out")
+    run_dir = Path(cfg.out) if cfg.out else default_run_dir(cfg)
+    if not hold_lock:
+        return _train_locked(cfg, run_dir, log, progress)
+    with run_lock(run_dir):
+        return _train_locked(cfg, run_dir, log, progress)
+
+
+def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool) -> TrainResult:
     from tqdm.auto import tqdm
 
-    run_dir = Path(cfg.out) if cfg.out else default_run_dir(cfg)
     ckpt_dir = run_dir / "checkpoint"
     if cfg.resume and not (ckpt_dir / STATE_FILE).exists():
         raise FileNotFoundError(f"--resume: no checkpoint in {ckpt_dir}")
@@ -309,19 +368,14 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
     history: list[dict[str, Any]] = []
     if cfg.resume:
         record = json.loads((run_dir / "config.json").read_text())
-        saved = record["train"]
-        # steps too: it sets IQL's learning-rate schedule and the profile, so a longer resume is not the longer run
-        for key in ("dataset", "algo", "adversary", "alpha", "eps", "eps_unit", "steps", "seeds", "seed", "batch_size", "eval_every",
-                    "eval_episodes", "set", "weights_dtype", "save_critic", "profile"):
-            before = saved.get(key, jsonable(getattr(TrainConfig, key)))
-            if jsonable(getattr(cfg, key)) != before:
-                raise ValueError(f"--resume: {key} differs from the saved run ({before!r})")
-        # the same flags resolve through today's configs/ and dataset: an edited YAML or a rebuilt dataset
-        # would continue another run than the one config.json describes
-        for block, now in (("algo", jsonable(acfg)), ("data", data_record(ds))):
-            diff = first_difference(record.get(block, {}), now, block)
-            if diff is not None:
-                raise ValueError(f"--resume: {run_dir / 'config.json'}: {diff}; start a new run with another --out")
+        extended_from = check_resume(record, cfg, acfg, ds, algo, run_dir)
+        if extended_from is not None:
+            # the longer run is this run continued: config.json says so, and what it was before
+            record = {**record, "train": {**record["train"], "steps": cfg.steps, "profile": cfg.profile},
+                      "algo": {**record["algo"], "total_steps": cfg.steps},
+                      "extended": [*record.get("extended", []), {"steps_before": extended_from, "steps": cfg.steps}]}
+            atomic_write_bytes(run_dir / "config.json", json.dumps(record, indent=1).encode())
+            log(f"extending {run_dir} from {extended_from} to {cfg.steps} updates")
         states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))
         step = int(saved_step)
         history = [r for r in _read_metrics(run_dir / "metrics.jsonl") if r["step"] <= step]
@@ -380,7 +434,8 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True) -> TrainRes
         writer.close()
     save_agents(run_dir, states, cfg.seed, cfg.weights_dtype, cfg.save_critic)
     label = f"{cfg.algo}{' + RAORL' if cfg.adversary else ''}"
-    plot_score_curves({label: history}, run_dir / "learning_curve.png", title=f"{label} on {ds.name}")
+    plot_score_curves({label: history}, run_dir / "learning_curve.png", title=f"{label} on {ds.name}",
+                      data_level=ds.data_level)
     return TrainResult(run_dir=run_dir, step=step, scores=np.asarray(scores), history=history,
                        data_level=ds.data_level)
 
@@ -417,6 +472,8 @@ class TrainedRun:
 def read_run_config(run_dir: str | Path) -> tuple[dict[str, Any], ModuleType, Any]:
     """(config.json, algorithm module, its Config as the run resolved it): never today's configs/."""
     path = Path(run_dir) / "config.json"
+    if not Path(run_dir).exists():
+        raise FileNotFoundError(f"run directory {run_dir}: no such file or directory")
     if not path.exists():
         raise FileNotFoundError(f"{run_dir} is not a raorl run directory: config.json is missing")
     try:

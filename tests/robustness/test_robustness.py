@@ -432,6 +432,7 @@ def test_cli_evaluates_a_trained_run(hopper_hdf5: Path, tmp_path: Path, capsys: 
     assert rc == 0
     printed = capsys.readouterr().out
     assert "normalised score" in printed and str(out / "robustness.png") in printed
+    assert "over 2 seeds" in printed and "(one seed)" not in printed
     records = load_results([out])
     assert sorted((r.seed, r.condition.eps) for r in records) == [(0, 0.0), (0, 0.05), (1, 0.0), (1, 0.05)]
     assert {(r.seed, r.weights_id) for r in records} == {(a.seed, a.weights_id) for a in agents}

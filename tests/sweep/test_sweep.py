@@ -22,7 +22,7 @@ from raorl.sweep import (
     LOCK_FILE,
     SINGLE_THREAD_XLA_FLAGS,
     SweepArgs,
-    TrialBusy,
+    RunBusy,
     expand_grid,
     format_status,
     load_sweep_spec,
@@ -34,7 +34,7 @@ from raorl.sweep import (
     spec_record,
     sweep_status,
     trial_dir,
-    trial_lock,
+    run_lock,
     trial_status,
 )
 from raorl.train import TrainingDiverged
@@ -266,7 +266,7 @@ def test_only_selects_trials_by_pattern_in_pattern_order(tmp_path: Path) -> None
         select_trials(trials, ["antmaze*"])
 
 
-def test_trial_lock_is_exclusive_and_shows_as_running(tmp_path: Path) -> None:
+def test_run_lock_is_exclusive_and_shows_as_running(tmp_path: Path) -> None:
     spec = load_sweep_spec(write_spec(tmp_path, """
         name: lk
         steps: 300
@@ -277,16 +277,16 @@ def test_trial_lock_is_exclusive_and_shows_as_running(tmp_path: Path) -> None:
     out = tmp_path / "out"
     run_dir = trial_dir(out, a.name)
     assert lock_holder(run_dir) is None
-    with trial_lock(run_dir):
+    with run_lock(run_dir):
         assert lock_holder(run_dir)["pid"] == os.getpid()
         assert [(s.state, s.step) for s in sweep_status([a], out)] == [("running", 0)]
         assert format_status(sweep_status([a], out))[0] == "0/1 trials done, 1 running"
         # a second open file of the same lock conflicts, as another process's would
-        with pytest.raises(TrialBusy, match=rf"{a.name}/LOCK: another process \(pid {os.getpid()} "), trial_lock(run_dir):
+        with pytest.raises(RunBusy, match=rf"{a.name}/LOCK: another process \(pid {os.getpid()} "), run_lock(run_dir):
             pass
     assert lock_holder(run_dir) is None
     assert [s.state for s in sweep_status([a], out)] == ["pending"]
-    with trial_lock(run_dir):  # released: can be taken again
+    with run_lock(run_dir):  # released: can be taken again
         pass
 
 
@@ -297,26 +297,26 @@ def test_a_status_probe_of_the_lock_does_not_make_a_starting_trial_busy(tmp_path
     probe = os.open(run_dir / LOCK_FILE, os.O_RDONLY | os.O_CREAT)
     fcntl.flock(probe, fcntl.LOCK_EX | fcntl.LOCK_NB)
     threading.Timer(0.1, os.close, (probe,)).start()
-    with trial_lock(run_dir):
+    with run_lock(run_dir):
         assert lock_holder(run_dir)["pid"] == os.getpid()
 
 
 def test_lock_of_a_killed_process_is_free(tmp_path: Path) -> None:
     run_dir = tmp_path / "trial"
     holder = subprocess.Popen(
-        [sys.executable, "-c", "import pathlib, sys, time; from raorl.sweep import trial_lock\n"
-         "with trial_lock(pathlib.Path(sys.argv[1])):\n    print('held', flush=True); time.sleep(600)", str(run_dir)],
+        [sys.executable, "-c", "import pathlib, sys, time; from raorl.sweep import run_lock\n"
+         "with run_lock(pathlib.Path(sys.argv[1])):\n    print('held', flush=True); time.sleep(600)", str(run_dir)],
         stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
         assert lock_holder(run_dir)["pid"] == holder.pid
-        with pytest.raises(TrialBusy, match=rf"pid {holder.pid}"), trial_lock(run_dir):
+        with pytest.raises(RunBusy, match=rf"pid {holder.pid}"), run_lock(run_dir):
             pass
     finally:
         holder.send_signal(signal.SIGKILL)
         holder.wait()
     assert lock_holder(run_dir) is None  # the kernel dropped the flock with the process
-    with trial_lock(run_dir):
+    with run_lock(run_dir):
         assert lock_holder(run_dir)["pid"] == os.getpid()
 
 
@@ -330,7 +330,7 @@ def test_local_sweep_skips_a_trial_another_process_runs(tmp_path: Path, hopper_h
     out = tmp_path / "out"
     (trial,) = expand_grid(spec)
     lines: list[str] = []
-    with trial_lock(trial_dir(out, trial.name)):
+    with run_lock(trial_dir(out, trial.name)):
         result = run_sweep(spec, out, backend="local", log=lines.append)
     assert result.failed == {}
     assert any(line.startswith(f"[1/1] skipped {trial.name}: ") and "is running this trial" in line for line in lines)

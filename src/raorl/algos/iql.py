@@ -31,6 +31,11 @@ if TYPE_CHECKING:
     from raorl.data import Batch
 
 
+SCHEDULE_USES_TOTAL_STEPS = True
+"""The actor's cosine learning-rate schedule runs over total_steps: a run resumed with more steps is not the
+longer run continued (raorl.train refuses to extend it)."""
+
+
 @dataclass(frozen=True)
 class Config(AlgoConfig):
     """IQL with the IQL paper's / CORL's hyperparameters; per-dataset values in configs/iql/.

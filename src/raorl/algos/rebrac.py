@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING, Annotated
 import jax
 
 from raorl import losses
-from raorl.algos.td3bc import State, TD3Base, act, actor_params, init, q_value, td3_update
+from raorl.algos.td3bc import SCHEDULE_USES_TOTAL_STEPS, State, TD3Base, act, actor_params, init, q_value, td3_update
 from raorl.validation import AtLeastOne, NonEmpty, NonNegative, Positive
 
 if TYPE_CHECKING:
     from raorl.data import Batch
 
-__all__ = ["Config", "State", "act", "actor_params", "init", "q_value", "update"]
+__all__ = ["SCHEDULE_USES_TOTAL_STEPS", "Config", "State", "act", "actor_params", "init", "q_value", "update"]
 
 
 @dataclass(frozen=True)

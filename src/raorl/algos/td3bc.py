@@ -33,6 +33,10 @@ ActorObjective = Callable[[jax.Array, jax.Array, jax.Array], jax.Array]
 """(Q of every critic at (s, pi(s)) (num_critics, B), pi(s), dataset actions) -> scalar actor loss."""
 
 
+SCHEDULE_USES_TOTAL_STEPS = False
+"""No schedule depends on total_steps: a run resumed with more steps equals the longer run from the start."""
+
+
 @dataclass(frozen=True)
 class TD3Base(AlgoConfig):
     """Fields shared by the TD3 family (TD3+BC, ReBRAC); the defaults are TD3+BC's (CORL)."""

@@ -31,7 +31,8 @@ def run_robustness_cli(args: RobustnessArgs) -> Iterator[str]:
             scores = np.array([r.score_mean for r in cell])
             where = (f"mass {condition.mass_ratio:g} friction {condition.friction_ratio:g}"
                      if condition.magnitude is None else f"{condition.magnitude:g}")
-            yield f"  {where}: normalised score {scores.mean():.1f} ± {scores.std():.1f} over seeds"
+            spread = f" ± {scores.std():.1f} over {len(scores)} seeds" if len(scores) > 1 else " (one seed)"
+            yield f"  {where}: normalised score {scores.mean():.1f}{spread}"
     if args.dynamics == "mass_friction":
         png = out / "mass_friction.png"
         plot_mass_friction_heatmap([out], png)

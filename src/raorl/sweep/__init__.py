@@ -28,14 +28,14 @@ both. ``backend="local"`` runs the trials one after another in this process (no 
 the threading of this process).
 
 The modules, one step each: :mod:`~raorl.sweep.spec` (the YAML), :mod:`~raorl.sweep.grid` (its
-trials), :mod:`~raorl.sweep.lock` and :mod:`~raorl.sweep.status` (a trial's directory),
+trials), :mod:`~raorl.sweep.status` (a trial's directory),
 :mod:`~raorl.sweep.trial` (running one), :mod:`~raorl.sweep.run` and :mod:`~raorl.sweep.ray_backend`
 (running them all), :mod:`~raorl.sweep.cli` (``raorl sweep``).
 """
 
 from raorl.sweep.cli import SweepArgs, run_sweep_cli
 from raorl.sweep.grid import Trial, expand_grid, seed_groups, seed_range, select_trials, variant_tag
-from raorl.sweep.lock import LOCK_FILE, TrialBusy, lock_holder, trial_lock
+from raorl.run_lock import LOCK_FILE, RunBusy, lock_holder, run_lock
 from raorl.sweep.ray_backend import PASSED_ENV_VARS, SINGLE_THREAD_XLA_FLAGS
 from raorl.sweep.run import SweepResult, run_sweep
 from raorl.sweep.spec import (
@@ -54,8 +54,8 @@ from raorl.sweep.trial import run_trial
 
 __all__ = [
     "DIVERGED_FILE", "DONE_FILE", "ERROR_FILE", "LOCK_FILE", "PASSED_ENV_VARS", "SHARED_FIELDS", "SINGLE_THREAD_XLA_FLAGS", "SPEC_FILE",
-    "GridSpec", "RobustnessSpec", "SweepArgs", "SweepResult", "SweepSpec", "Trial", "TrialBusy", "TrialStatus",
+    "GridSpec", "RobustnessSpec", "SweepArgs", "SweepResult", "SweepSpec", "Trial", "RunBusy", "TrialStatus",
     "expand_grid", "format_status", "load_sweep_spec", "lock_holder", "read_done", "resolve_spec_path", "run_sweep",
     "run_sweep_cli", "run_trial", "seed_groups", "seed_range", "select_trials", "shipped_specs", "spec_record",
-    "sweep_status", "trial_dir", "trial_lock", "trial_status", "variant_tag",
+    "sweep_status", "trial_dir", "run_lock", "trial_status", "variant_tag",
 ]

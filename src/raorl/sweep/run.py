@@ -12,7 +12,7 @@ from raorl.checkpoint import atomic_write_bytes
 from raorl.sweep.grid import expand_grid, select_trials
 from raorl.sweep.ray_backend import run_on_ray
 from raorl.sweep.spec import SPEC_FILE, SweepSpec, spec_record
-from raorl.sweep.lock import TrialBusy
+from raorl.run_lock import RunBusy
 from raorl.sweep.status import ERROR_FILE, TrialStatus, format_status, sweep_status, trial_dir
 from raorl.sweep.trial import Log, first_line, run_trial
 
@@ -65,7 +65,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
             try:
                 run_trial(trial, out_dir, log)
                 log(f"[{i}/{len(todo)}] done {trial.name}")
-            except TrialBusy as err:  # another sweep on this directory has it: not a failure
+            except RunBusy as err:  # another sweep on this directory has it: not a failure
                 log(f"[{i}/{len(todo)}] skipped {trial.name}: {err}")
             except Exception as err:  # one bad trial must not cost the others
                 result.failed[trial.name] = first_line(err)

@@ -10,7 +10,7 @@ from typing import Any, Literal
 
 from raorl.checkpoint import atomic_write_bytes
 from raorl.sweep.grid import Trial
-from raorl.sweep.lock import lock_holder
+from raorl.run_lock import lock_holder
 
 DONE_FILE = "DONE"
 """Written when a trial's training ends (JSON: final scores, the train config, the worker that ran it);

@@ -13,7 +13,7 @@ from typing import Any
 
 from raorl.checkpoint import atomic_write_bytes
 from raorl.sweep.grid import Trial
-from raorl.sweep.lock import trial_lock
+from raorl.run_lock import run_lock
 from raorl.sweep.spec import RobustnessSpec
 from raorl.sweep.status import DIVERGED_FILE, DONE_FILE, ERROR_FILE, read_done, trial_dir, write_done
 from raorl.train import STATE_FILE, TrainingDiverged, train, train_record
@@ -26,10 +26,10 @@ def run_trial(trial: Trial, out_dir: str | Path, log: Log = print) -> dict[str, 
 
     A trial whose DONE marker exists is not retrained; its marker must record the same train
     config (a changed spec with an old output directory is an error, not a silent mix). The trial's
-    lock is held meanwhile; :class:`raorl.sweep.lock.TrialBusy` if another live process holds it.
+    lock is held meanwhile; :class:`raorl.run_lock.RunBusy` if another live process holds it.
     """
     run_dir = trial_dir(out_dir, trial.name)
-    with trial_lock(run_dir):
+    with run_lock(run_dir):
         return _run_locked_trial(trial, run_dir, log)
 
 
@@ -54,7 +54,7 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
             cfg = dataclasses.replace(trial.train, out=run_dir, resume=resume)
             log(f"{'resuming' if resume else 'starting'} {trial.name}")
             try:
-                result = train(cfg, log=lambda msg: log(f"{trial.name}: {msg}"), progress=False)
+                result = train(cfg, log=lambda msg: log(f"{trial.name}: {msg}"), progress=False, hold_lock=False)
             except TrainingDiverged as err:
                 atomic_write_bytes(diverged, f"{err}\n".encode())
                 raise

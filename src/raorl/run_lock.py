@@ -1,4 +1,5 @@
-"""A trial's LOCK: the flock that keeps two sweep processes on one output directory off the same trial."""
+"""A run directory's LOCK: the flock that keeps two processes from training into one run directory at once
+(two `raorl train` with the same --out, or two sweeps on one output directory with overlapping trials)."""
 
 from __future__ import annotations
 
@@ -13,17 +14,17 @@ from pathlib import Path
 from typing import Any
 
 LOCK_FILE = "LOCK"
-"""flock-ed by the process working on a trial, so that two sweeps started on the same output
-directory (e.g. one per core, with overlapping ``--only``) never run the same trial at once."""
+"""flock-ed by the process training a run (``raorl train``, or a sweep working on a trial), so that two of them
+never write one run directory at once."""
 
 
 PROBE_GRACE_S = 0.5
 """How long :func:`trial_lock` keeps trying before it calls a trial busy: :func:`lock_holder` (``raorl sweep
---status``) takes the flock for a moment to probe it, and a trial starting in that moment must not fail."""
+--status``) takes the flock for a moment to probe it, and a run starting in that moment must not fail."""
 
 
-class TrialBusy(RuntimeError):
-    """Another live process holds the trial's lock."""
+class RunBusy(RuntimeError):
+    """Another live process holds the run directory's lock."""
 
 
 def _try_flock(fd: int) -> bool:
@@ -35,7 +36,7 @@ def _try_flock(fd: int) -> bool:
 
 
 def lock_holder(run_dir: Path) -> dict[str, Any] | None:
-    """Who holds the trial's lock (pid, host, started_at) if a live process does, else None."""
+    """Who holds the run directory's lock (pid, host, started_at) if a live process does, else None."""
     path = run_dir / LOCK_FILE
     try:
         fd = os.open(path, os.O_RDONLY)
@@ -53,9 +54,9 @@ def lock_holder(run_dir: Path) -> dict[str, Any] | None:
 
 
 @contextlib.contextmanager
-def trial_lock(run_dir: Path) -> Iterator[None]:
+def run_lock(run_dir: Path) -> Iterator[None]:
     """Hold RUN_DIR/LOCK (an flock, so the kernel drops it when the process dies: no stale locks)
-    while working on the trial, or raise :class:`TrialBusy` at once if another process holds it."""
+    while training into the run directory, or raise :class:`RunBusy` at once if another process holds it."""
     run_dir.mkdir(parents=True, exist_ok=True)
     path = run_dir / LOCK_FILE
     fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
@@ -65,8 +66,9 @@ def trial_lock(run_dir: Path) -> Iterator[None]:
             time.sleep(0.02)
         if not locked:
             holder = lock_holder(run_dir) or {}
-            raise TrialBusy(f"{path}: another process (pid {holder.get('pid', '?')} on {holder.get('host', '?')}, "
-                            f"since {holder.get('started_at', '?')}) is running this trial")
+            raise RunBusy(f"{path}: another process (pid {holder.get('pid', '?')} on {holder.get('host', '?')}, "
+                          f"since {holder.get('started_at', '?')}) is training into {run_dir}; wait for it to end "
+                          "or choose another --out")
         os.ftruncate(fd, 0)
         os.write(fd, json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
                                  "started_at": time.strftime("%Y-%m-%dT%H:%M:%S")}).encode())
