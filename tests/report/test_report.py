@@ -537,3 +537,12 @@ def test_curve_within_and_means() -> None:
     # b was not evaluated at 0.1: only agents with every magnitude have a mean
     assert curve.means() == {a: 80.0}
     assert curve.within(0.2, 0.3).means() == {}
+
+
+def test_a_radius_in_state_std_units_is_labelled_as_such() -> None:
+    from raorl.report.runs import Method
+
+    assert Method("rebrac", True, eps=0.03, eps_unit="state_std").label() == "RAORL (eps=0.03 std)"
+    assert Method("rebrac", True, eps=0.03, alpha=0.5, eps_unit="state_std").label() == "RAORL (eps=0.03 std, alpha=0.5)"
+    assert Method("rebrac", True, eps=0.05).label() == "RAORL (eps=0.05)"
+    assert Method("rebrac", False, eps_unit="state_std").label() == "ReBRAC"

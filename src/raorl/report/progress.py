@@ -31,7 +31,8 @@ def progress(results_dir: Path, timed: Timed = ()) -> list[str]:
     for trial, status in zip(trials, sweep_status(trials, results_dir)):
         if status.state != "done":
             cfg = trial.train
-            method = Method(cfg.algo, cfg.adversary, cfg.eps, cfg.alpha, tuple(cfg.set))
+            method = Method(cfg.algo, cfg.adversary, cfg.eps, cfg.alpha, tuple(cfg.set),
+                            None if cfg.eps_unit == "state_change" else cfg.eps_unit)
             seeds = seed_range(cfg.seed, cfg.seeds)
             left.setdefault((cfg.dataset, method.label(with_overrides=True)), []).append(
                 seeds if status.state == "pending" else f"{seeds} ({status.state})")

@@ -28,6 +28,8 @@ class Method:
     """Relaxation weight given explicitly; None = the per-dataset default."""
     overrides: tuple[str, ...] = ()
     """The run's further algorithm overrides (TrainConfig.set)."""
+    eps_unit: str | None = None
+    """What ``eps`` is a fraction of where given explicitly (TrainConfig.eps_unit); None = the paper's mean |s'-s|."""
 
     @property
     def base_label(self) -> str:
@@ -40,6 +42,8 @@ class Method:
     def label(self, with_overrides: bool = False) -> str:
         pairs = (("eps", self.eps), ("alpha", self.alpha)) if self.adversary else ()
         settings = [f"{k}={v:g}" for k, v in pairs if v is not None]
+        if self.adversary and self.eps is not None and self.eps_unit == "state_std":
+            settings[0] += " std"  # a radius in state std units, not the paper's fraction of mean |s'-s|
         if with_overrides and self.overrides:
             settings.append(" ".join(self.overrides))
         return f"{self.base_label} ({', '.join(settings)})" if settings else self.base_label
@@ -120,6 +124,7 @@ class _TrainRecord:
     alpha: float | None
     steps: int
     set: tuple[str, ...]
+    eps_unit: str | None = None
 
 
 @dataclass(frozen=True)
@@ -189,7 +194,8 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
         parse(_MetricsRow, row, f"{metrics_path}:{number}")
         rows.append(row)
     train = record.train
-    method = Method(algo=train.algo, adversary=train.adversary, eps=train.eps, alpha=train.alpha, overrides=train.set)
+    method = Method(algo=train.algo, adversary=train.adversary, eps=train.eps, alpha=train.alpha,
+                    eps_unit=None if train.eps_unit == "state_change" else train.eps_unit, overrides=train.set)
     return Run(run_dir=run_dir, dataset=record.dataset, method=method, steps=train.steps,
                batch_size=record.algo.batch_size, history=tuple(rows),
                data_level=None if record.data is None else record.data.level,
