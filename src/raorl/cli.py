@@ -63,8 +63,9 @@ def _cmd_export(args: ExportArgs) -> None:
 
 def _cmd_data_info(args: DataInfoArgs) -> None:
     from raorl.data import describe, load
+    from raorl.data.task import with_task
 
-    print(describe(load(args.name, download=args.download)))
+    print(describe(with_task(load(args.name, download=args.download), args.task)))
 
 
 def _cmd_data_list(args: DataListArgs) -> None:

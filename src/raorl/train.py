@@ -30,6 +30,7 @@ from raorl.commands.train import TrainConfig, WeightsDtype
 from raorl.curves import plot_score_curves
 from raorl.data import Batch, TransitionDataset, load
 from raorl.data.spec import DatasetSpec
+from raorl.data.task import evaluable, with_task
 from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.jsonl import append_rows, read_rows, write_rows
@@ -257,7 +258,7 @@ def first_difference(saved: Any, now: Any, path: str) -> str | None:
     return None if saved == now else f"{path} was {saved!r} when the run started, now {now!r}"
 
 
-RESUME_FIELDS: tuple[str, ...] = ("dataset", "algo", "adversary", "alpha", "eps", "eps_unit", "steps", "seeds", "seed",
+RESUME_FIELDS: tuple[str, ...] = ("dataset", "task", "algo", "adversary", "alpha", "eps", "eps_unit", "steps", "seeds", "seed",
                                   "batch_size", "eval_every", "eval_episodes", "set", "weights_dtype", "save_critic")
 """The TrainConfig fields a resume must repeat; ``steps`` may grow where the algorithm's schedule allows, and
 ``profile`` must resolve to the saved run's (:func:`check_resume`)."""
@@ -353,9 +354,10 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool) -> 
         if trained:
             raise FileExistsError(f"{trained[0]}: {run_dir} already holds trained agents; choose another --out")
 
-    ds = load(cfg.dataset)
-    if ds.env_id is None or ds.ref_min_score is None or ds.ref_max_score is None:
-        raise ValueError(f"dataset {cfg.dataset}: no environment id / reference scores, cannot evaluate")
+    named = with_task(load(cfg.dataset), cfg.task)
+    ds = evaluable(named)
+    if ds is not named:
+        log(f"{cfg.dataset}: no reference returns (--ref-min-score/--ref-max-score): scores are undiscounted returns")
     algo = algos.ALGOS[cfg.algo]
     acfg = algo_config(cfg, ds.spec)
     arrays, mean, std = prepare_arrays(ds, acfg)

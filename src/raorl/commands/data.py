@@ -7,6 +7,8 @@ from pathlib import Path
 
 import tyro
 
+from raorl.commands.train import TaskFlags
+
 Pos = tyro.conf.Positional
 
 
@@ -19,6 +21,8 @@ class DataInfoArgs:
     """Dataset id or path (raorl/hopper/medium-v0, hopper-medium-v2, antmaze-umaze-v2, a .hdf5 file, a Minari id)."""
     download: bool = False
     """Let Minari download a remote dataset first (needs a network)."""
+    task: tyro.conf.OmitArgPrefixes[TaskFlags] = TaskFlags()
+    """The task of one's own data (--env-id, --ref-min-score, --ref-max-score)."""
 
 
 @dataclass(frozen=True)

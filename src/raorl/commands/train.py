@@ -6,6 +6,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+import tyro
+
 from raorl.validation import RULES, AtLeastOne, UnitInterval, check_fields
 
 RadiusUnit = Literal["state_change", "state_std"]
@@ -24,6 +26,29 @@ Algorithm = Literal["rebrac", "td3bc", "iql"]
 
 
 @dataclass(frozen=True)
+class TaskFlags:
+    """The task of one's own data, for a file that names none (or to replace what it names)."""
+
+    __pydantic_config__ = RULES
+
+    env_id: str | None = None
+    """Gymnasium id of the task the data come from (e.g. Hopper-v5): evaluation runs there, and the data's
+    observation and action sizes are checked against it. Default: what the dataset's id, name or metadata says."""
+    ref_min_score: float | None = None
+    """Return of a random policy on the task, for D4RL-normalised scores (with --ref-max-score); without
+    either, where the data name none, scores are undiscounted returns."""
+    ref_max_score: float | None = None
+    """Return of an expert policy on the task, for D4RL-normalised scores (with --ref-min-score)."""
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        if (self.ref_min_score is None) != (self.ref_max_score is None):
+            raise ValueError("give both --ref-min-score and --ref-max-score, or neither")
+        if self.ref_min_score is not None and not self.ref_max_score > self.ref_min_score:
+            raise ValueError(f"--ref-max-score {self.ref_max_score} must exceed --ref-min-score {self.ref_min_score}")
+
+
+@dataclass(frozen=True)
 class TrainConfig:
     """Train an offline RL agent (optionally with the RAORL relaxed state adversary)."""
 
@@ -31,6 +56,8 @@ class TrainConfig:
 
     dataset: str = DEFAULT_DATASET
     """Dataset id or path: raorl/<task>/<level>-v0, a Minari id, a D4RL name or .hdf5 file."""
+    task: tyro.conf.OmitArgPrefixes[TaskFlags] = TaskFlags()
+    """The task of one's own data (--env-id, --ref-min-score, --ref-max-score)."""
     algo: Algorithm = "rebrac"
     """Base algorithm."""
     adversary: bool = True
