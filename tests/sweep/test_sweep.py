@@ -333,7 +333,7 @@ def test_local_sweep_skips_a_trial_another_process_runs(tmp_path: Path, hopper_h
     with run_lock(trial_dir(out, trial.name)):
         result = run_sweep(spec, out, backend="local", log=lines.append)
     assert result.failed == {}
-    assert any(line.startswith(f"[1/1] skipped {trial.name}: ") and "is running this trial" in line for line in lines)
+    assert any(line.startswith(f"[1/1] skipped {trial.name}: ") and "is training into" in line for line in lines)
     assert [s.state for s in result.status] == ["running"]  # status was read while the lock was held
     assert not (trial_dir(out, trial.name) / "metrics.jsonl").exists()
 
@@ -373,7 +373,7 @@ def test_a_diverged_trial_is_not_retried(tmp_path: Path, hopper_hdf5: Path, monk
     trial = expand_grid(load_sweep_spec(tiny_spec(tmp_path, hopper_hdf5)))[0]
     calls: list[int] = []
 
-    def diverge(cfg, log, progress):  # noqa: ANN001, ANN202
+    def diverge(cfg, log, progress, hold_lock):  # noqa: ANN001, ANN202
         calls.append(1)
         raise TrainingDiverged("non-finite critic_loss between steps 100 and 200")
 
