@@ -1,4 +1,5 @@
-"""README's results blocks, the generated blocks of the docs and the sweeps' committed reports are what
+"""The results blocks of docs/results.md (which README links to), the generated blocks of the other docs and the
+sweeps' committed reports are what
 ``raorl report`` makes of the committed result files, so every number there comes from a command anyone can
 rerun."""
 
@@ -12,9 +13,11 @@ import pytest
 from raorl.report import make_report
 
 ROOT = Path(__file__).resolve().parents[2]
-README_BLOCKS: tuple[tuple[Path, str | None], ...] = (
+RESULTS_DOC = Path("docs/results.md")
+RESULTS_BLOCKS: tuple[tuple[Path, str | None], ...] = (
     (Path("results/cpu_protocol_v2"), None), (Path("results/antmaze_cpu"), "antmaze_cpu"))
-"""The sweeps README holds a block of, each with the block's name (``raorl report --block``; None = unnamed)."""
+"""The sweeps docs/results.md holds a block of, each with the block's name (``raorl report --block``; None =
+unnamed)."""
 DOC_BLOCKS = ((Path("results/antmaze_cpu"), Path("docs/antmaze_cpu.md")),)
 """The docs that hold an (unnamed) block of a sweep."""
 REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path("results/antmaze_cpu"))
@@ -37,12 +40,13 @@ def report_in(tree: Path, results: Path, readme: Path | None = None, block: str 
         make_report(results, readme=readme, block=block)
 
 
-def test_readme_blocks_are_regenerated_unchanged(tmp_path: Path) -> None:
-    shutil.copy(ROOT / "README.md", tmp_path / "README.md")
-    for results, block in README_BLOCKS:
+def test_results_doc_blocks_are_regenerated_unchanged(tmp_path: Path) -> None:
+    (tmp_path / RESULTS_DOC).parent.mkdir(parents=True)
+    shutil.copy(ROOT / RESULTS_DOC, tmp_path / RESULTS_DOC)
+    for results, block in RESULTS_BLOCKS:
         copy_results(results, tmp_path)
-        report_in(tmp_path, results, Path("README.md"), block)
-    assert (tmp_path / "README.md").read_text() == (ROOT / "README.md").read_text()
+        report_in(tmp_path, results, RESULTS_DOC, block)
+    assert (tmp_path / RESULTS_DOC).read_text() == (ROOT / RESULTS_DOC).read_text()
 
 
 @pytest.mark.parametrize(("results", "doc"), DOC_BLOCKS, ids=str)
