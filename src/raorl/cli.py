@@ -23,7 +23,7 @@ import tyro
 from raorl.commands.behaviour import BehaviourFinishArgs, BehaviourSelectArgs, SACConfig
 from raorl.commands.data import DataBuildArgs, DataDocArgs, DataInfoArgs, DataListArgs
 from raorl.commands.report import ReportArgs
-from raorl.commands.robustness import RobustnessArgs
+from raorl.commands.robustness import OfflineRobustnessArgs, RobustnessArgs
 from raorl.commands.runs import EvalArgs, ExportArgs, UpgradeArgs
 from raorl.commands.sweep import SweepArgs
 from raorl.commands.train import TrainConfig
@@ -118,6 +118,13 @@ def _cmd_robustness(args: RobustnessArgs) -> None:
         print(line)
 
 
+def _cmd_offline_robustness(args: OfflineRobustnessArgs) -> None:
+    from raorl.robustness.cli import run_offline_cli
+
+    for line in run_offline_cli(args):
+        print(line)
+
+
 def _cmd_sweep(args: SweepArgs) -> None:
     from raorl.sweep import run_sweep_cli
 
@@ -169,6 +176,7 @@ COMMANDS: dict[str, tuple[type, Callable[[Any], None]]] = {
     "eval": (EvalArgs, _cmd_eval),
     "export": (ExportArgs, _cmd_export),
     "robustness": (RobustnessArgs, _cmd_robustness),
+    "offline-robustness": (OfflineRobustnessArgs, _cmd_offline_robustness),
     "sweep": (SweepArgs, _cmd_sweep),
     "report": (ReportArgs, _cmd_report),
     "tuning": (TuningArgs, _cmd_tuning),

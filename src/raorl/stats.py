@@ -132,3 +132,22 @@ def verdict(p_improvement: Estimate) -> Verdict:
     if p_improvement.high < 0.5:
         return "did not hold"
     return "inconclusive"
+
+
+def rank_agreement(x: np.ndarray, y: np.ndarray, reps: int = 2_000, seed: int = 0) -> Estimate:
+    """Kendall's tau-b between two scores of the same agents, with the 95% percentile interval of the bootstrap
+    over agents (pairs resampled with replacement): how well ranking by ``x`` ranks them by ``y``.
+
+    Resamples whose tau is undefined (every resampled ``x`` or ``y`` equal) are left out of the interval. The
+    point estimate is scipy's ``kendalltau``; the offline robustness scores are judged with it
+    (docs/radius_study.md).
+    """
+    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
+    if x.ndim != 1 or x.shape != y.shape or x.size < 3:
+        raise ValueError(f"x, y: expected two (agents,) vectors of one length >= 3, got {x.shape} and {y.shape}")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise ValueError("x, y: scores must be finite")
+    value = float(scipy.stats.kendalltau(x, y).statistic)
+    rows = np.random.default_rng(seed).integers(0, x.size, size=(reps, x.size))
+    taus = np.array([scipy.stats.kendalltau(x[r], y[r]).statistic for r in rows])
+    return _interval(value, taus[np.isfinite(taus)])

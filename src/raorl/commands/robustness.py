@@ -1,13 +1,16 @@
-"""``raorl robustness``: one robustness sweep (raorl.robustness_grid) over the run directories given."""
+"""``raorl robustness``: one robustness sweep (raorl.robustness_grid) over the run directories given;
+``raorl offline-robustness``: the dataset-only scores of raorl.robustness.offline."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated
 
 import tyro
 
-from raorl.robustness_grid import RobustnessGrid
+from raorl.robustness_grid import DEFAULT_ATTACK_STEPS, DEFAULT_EPS, RobustnessGrid
+from raorl.validation import RULES, AtLeastOne, NonEmpty, NonNegative, check_fields
 
 
 @dataclass(frozen=True)
@@ -23,3 +26,27 @@ class RobustnessArgs(RobustnessGrid):
     redo: bool = False
     """Compute this sweep's points again even where `out` has them (results the evaluation code has since
     changed); the directory's other points stay."""
+
+
+@dataclass(frozen=True)
+class OfflineRobustnessArgs:
+    """Score trained runs' robustness from a dataset alone (no simulator): under the min-Q attack on dataset
+    states, the critic's value drop Q(s, pi(s)) - Q(s, pi(s~)) and the action change |pi(s~) - pi(s)|."""
+
+    __pydantic_config__ = RULES
+
+    runs: tyro.conf.Positional[tuple[Path, ...]]
+    """One or more run directories written by `raorl train` (with their critics)."""
+    dataset: str | None = None
+    """Dataset whose states are attacked (e.g. the logs of the machine you deploy on); default: each run's own."""
+    eps: Annotated[tuple[NonNegative, ...], NonEmpty] = DEFAULT_EPS[1:]
+    """Attack radii, x the training dataset's state std per dimension (the robustness sweeps' nonzero radii)."""
+    states: AtLeastOne = 5000
+    """Dataset states scored per run (drawn without replacement)."""
+    attack_steps: AtLeastOne = DEFAULT_ATTACK_STEPS
+    """Signed-gradient steps of the min-Q attack."""
+    seed: int = 0
+    """Seed of the state sample."""
+
+    def __post_init__(self) -> None:
+        check_fields(self)

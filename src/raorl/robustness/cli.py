@@ -7,9 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
-from raorl.commands.robustness import RobustnessArgs
+from raorl.commands.robustness import OfflineRobustnessArgs, RobustnessArgs
+from raorl.jsonl import write_rows
 from raorl.robustness.agents import load_agent, load_agents
 from raorl.robustness.evaluate import evaluate_robustness
+from raorl.robustness.offline import OFFLINE_FILE, offline_scores, sample_states
 from raorl.robustness.plots import plot_mass_friction_heatmap, plot_robustness
 from raorl.robustness.records import RESULTS_CSV, RESULTS_JSON, group_by
 
@@ -41,3 +43,28 @@ def run_robustness_cli(args: RobustnessArgs) -> Iterator[str]:
         plot_robustness([out], png)
     yield f"results: {out / RESULTS_JSON}, {out / RESULTS_CSV}"
     yield f"plot: {png}"
+
+
+def run_offline_cli(args: OfflineRobustnessArgs) -> Iterator[str]:
+    """``raorl offline-robustness``: score every seed of every run on dataset states, write each run's
+    :data:`OFFLINE_FILE`, yield the lines to print."""
+    import dataclasses
+
+    from raorl.data import load
+    from raorl.train import read_run_config
+
+    for run_dir in args.runs:
+        config = read_run_config(run_dir)[0]
+        dataset = args.dataset or config["dataset"]
+        states = sample_states(load(dataset).observations, args.states, args.seed)
+        rows = []
+        for agent in load_agents(run_dir):
+            scores = offline_scores(agent, states, args.eps, args.attack_steps, args.seed)
+            rows += [{**dataclasses.asdict(s), "dataset": dataset} for s in scores]
+            mean = lambda field: np.mean([getattr(s, field) for s in scores])  # noqa: E731
+            yield (f"{Path(run_dir).name} seed {agent.seed}: value drop {mean('value_drop'):.3f} "
+                   f"({100 * mean('value_drop_rel'):.2f}% of |Q|), action change {mean('action_change'):.4f} "
+                   f"(means over eps {', '.join(f'{e:g}' for e in args.eps)}; {len(states)} states of {dataset})")
+        path = Path(run_dir) / OFFLINE_FILE
+        write_rows(path, rows)
+        yield f"  written: {path}"
