@@ -102,6 +102,30 @@ def test_grid_expansion_counts_and_names(tmp_path: Path) -> None:
     assert len(set(names)) == len(names)
 
 
+def test_a_grid_sets_its_radius_unit_and_budget(tmp_path: Path) -> None:
+    spec = load_sweep_spec(write_spec(tmp_path, """
+        name: radius
+        steps: 1000
+        seeds: 1
+        grids:
+          - datasets: [raorl/hopper/medium-v0]
+            algorithms: [rebrac]
+            adversary: [true, false]
+            eps: [0.03]
+            eps_unit: state_std
+            steps: 3000
+          - datasets: [raorl/hopper/medium-v0]
+            algorithms: [rebrac]
+            eps: [0.03]
+    """))
+    trials = {t.name: t.train for t in expand_grid(spec)}
+    std = trials["hopper-medium-v0__rebrac__raorl_eps0.03std__s0"]
+    assert (std.eps, std.eps_unit, std.steps) == (0.03, "state_std", 3000)
+    assert trials["hopper-medium-v0__rebrac__base__s0"].eps_unit is None  # the base has no radius
+    paper = trials["hopper-medium-v0__rebrac__raorl_eps0.03__s0"]
+    assert (paper.eps_unit, paper.steps) == (None, 1000)  # the spec's budget and the paper's unit
+
+
 def test_seeds_per_trial_splits_seeds(tmp_path: Path) -> None:
     path = write_spec(tmp_path, """
         name: split

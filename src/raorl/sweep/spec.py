@@ -62,6 +62,8 @@ class GridSpec:
     """Relaxation weights of the clean target (paper Eq. 7); null = the per-dataset default."""
     set: tuple[str, ...] = ()
     """Algorithm overrides key=value for this grid, after the sweep's own `set`."""
+    steps: AtLeastOne | None = None
+    """This grid's budget in updates per seed; null = the spec's `steps`."""
     tag: Annotated[str, pydantic.StringConstraints(pattern=r"^[A-Za-z0-9._-]*$")] = ""
     """Suffix of this grid's trial names (letters, digits, '.', '_', '-'); needed when two grids would
     otherwise give the same names."""

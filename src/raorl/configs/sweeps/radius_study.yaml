@@ -87,26 +87,39 @@ grids:
     eps: [0.03]
     alpha: [0.5]
     eps_unit: state_std
+  # hopper at the budget its rule chose (B = 100k: seed 100's evaluations at 90k, 95k and 100k averaged 64.2,
+  # above the data's 45.4; docs/radius_study.md): ReBRAC, RAORL at the paper's radius, RAORL at 0.03 x std,
+  # hopper's alpha 0.9 for both
+  - datasets: &hopper [raorl/hopper/medium-expert-v0]
+    algorithms: [rebrac]
+    adversary: [false, true]
+    steps: 100000
+  - datasets: *hopper
+    algorithms: [rebrac]
+    adversary: [true]
+    eps: [0.03]
+    eps_unit: state_std
+    steps: 100000
 robustness:
-  - datasets: *wh
+  - datasets: &all3 [raorl/walker2d/medium-expert-v0, raorl/halfcheetah/medium-expert-v0, raorl/hopper/medium-expert-v0]
     algorithms: [rebrac]
     adversary: [false, true]
     attack: min_q
     eps: [0.0, 0.025, 0.05, 0.075, 0.1]
     episodes: 20
-  - datasets: *wh
+  - datasets: *all3
     algorithms: [rebrac]
     adversary: [false, true]
     attack: random
     eps: [0.0, 0.025, 0.05, 0.075, 0.1]
     episodes: 20
-  - datasets: *wh
+  - datasets: *all3
     algorithms: [rebrac]
     adversary: [false, true]
     dynamics: mass
     ratios: [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
     episodes: 20
-  - datasets: *wh
+  - datasets: *all3
     algorithms: [rebrac]
     adversary: [false, true]
     dynamics: friction
