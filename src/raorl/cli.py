@@ -23,7 +23,7 @@ import tyro
 from raorl.commands.behaviour import BehaviourFinishArgs, BehaviourSelectArgs, SACConfig
 from raorl.commands.data import DataBuildArgs, DataDocArgs, DataInfoArgs, DataListArgs
 from raorl.commands.report import ReportArgs
-from raorl.commands.robustness import RobustnessArgs
+from raorl.commands.robustness import OfflineRobustnessArgs, RobustnessArgs
 from raorl.commands.runs import EvalArgs, ExportArgs, UpgradeArgs
 from raorl.commands.sweep import SweepArgs
 from raorl.commands.train import TrainConfig
@@ -50,7 +50,8 @@ def _cmd_eval(args: EvalArgs) -> None:
     res = evaluate_run(args.run_dir, episodes=args.episodes, seed=args.seed)
     for seed, m, s in zip(res["seeds"], res["score_mean"], res["score_std"]):
         print(f"seed {seed}: normalised score {m:.1f} ± {s:.1f} over {args.episodes} episodes")
-    print(f"mean over seeds: {res['mean_over_seeds']:.1f} ± {res['std_over_seeds']:.1f} (step {res['step']})")
+    if len(res["seeds"]) > 1:
+        print(f"mean over seeds: {res['mean_over_seeds']:.1f} ± {res['std_over_seeds']:.1f} (step {res['step']})")
 
 
 def _cmd_export(args: ExportArgs) -> None:
@@ -62,8 +63,9 @@ def _cmd_export(args: ExportArgs) -> None:
 
 def _cmd_data_info(args: DataInfoArgs) -> None:
     from raorl.data import describe, load
+    from raorl.data.task import with_task
 
-    print(describe(load(args.name, download=args.download)))
+    print(describe(with_task(load(args.name, download=args.download), args.task)))
 
 
 def _cmd_data_list(args: DataListArgs) -> None:
@@ -113,6 +115,13 @@ def _cmd_robustness(args: RobustnessArgs) -> None:
     from raorl.robustness import run_robustness_cli
 
     for line in run_robustness_cli(args):
+        print(line)
+
+
+def _cmd_offline_robustness(args: OfflineRobustnessArgs) -> None:
+    from raorl.robustness.cli import run_offline_cli
+
+    for line in run_offline_cli(args):
         print(line)
 
 
@@ -167,6 +176,7 @@ COMMANDS: dict[str, tuple[type, Callable[[Any], None]]] = {
     "eval": (EvalArgs, _cmd_eval),
     "export": (ExportArgs, _cmd_export),
     "robustness": (RobustnessArgs, _cmd_robustness),
+    "offline-robustness": (OfflineRobustnessArgs, _cmd_offline_robustness),
     "sweep": (SweepArgs, _cmd_sweep),
     "report": (ReportArgs, _cmd_report),
     "tuning": (TuningArgs, _cmd_tuning),
