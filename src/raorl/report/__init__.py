@@ -39,6 +39,7 @@ from raorl.report.figures import learning_curves, robustness_figures
 from raorl.report.learned import data_levels, learned
 from raorl.report.learned import section as learned_section
 from raorl.report.progress import progress
+from raorl.report.radius import radius_section
 from raorl.report.runs import Method, Run, find_robustness, find_runs, load_run_result
 from raorl.report.scores import Score, final_scores, task_of
 from raorl.report.strength import adversary_strength
@@ -97,7 +98,9 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
     summary = [*progress(results_dir, timed), *claims(comparisons, pairs, standings),
                *learned_section(standings, levels), *table1(scores, levels), *ablation(scores), *compute(timed)]
     recent = score_comparisons(final_scores(runs, finished_only=True, last=RECENT))
-    details = [*statistics(comparisons, recent), *adversary_strength(runs)]
+    radius_lines, radius_pngs = radius_section(pairs, runs, out)
+    figures += radius_pngs
+    details = [*statistics(comparisons, recent), *adversary_strength(runs), *radius_lines]
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),
              "## Figures", "", *(f"- [{p.relative_to(out)}]({p.relative_to(out)})" for p in figures), ""]

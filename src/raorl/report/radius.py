@@ -1,0 +1,199 @@
+"""The radius study's section of the report (configs/sweeps/radius_study.yaml, docs/radius_study.md): per dataset,
+ReBRAC and every RAORL radius side by side on what robustness buys and what it costs, judged by the rules the
+spec wrote before the runs.
+
+* clean score: each agent's score at the min-Q sweep's eps 0 point (its final policy, no attack);
+* areas: each agent's mean score along the min-Q, random, mass and friction sweeps (:meth:`Curve.areas`);
+* "degrades less under the min-Q attack": P(variant's drop < ReBRAC's) on each agent's drop from eps 0 to its
+  mean over the larger radii (as :mod:`raorl.report.claims` judges it), on that dataset's seeds;
+* clean cost: ReBRAC's mean clean score minus the variant's, with the 95% interval of the difference (each
+  method's agents resampled independently), and P(variant > ReBRAC) on clean scores;
+* best radius: the variant with the highest mean min-Q area (ties: the smaller radius);
+* offline scores (``raorl offline-robustness``, where the runs have them): Kendall's tau between each agent's
+  negated offline score and its min-Q area, over all agents of the dataset.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from raorl import stats
+from raorl.data.spec import parse as parse_spec
+from raorl.jsonl import read_rows
+from raorl.markdown import table
+from raorl.report.claims import compare
+from raorl.report.runs import Method, Run
+from raorl.report.scores import dataset_order
+from raorl.report.tables import SeedKey, robustness_curves
+from raorl.robustness.offline import OFFLINE_FILE
+
+SWEEPS = (("min_q", "min-Q area"), ("random", "random area"), ("mass", "mass area"), ("friction", "friction area"))
+"""(sweep label's first word, column title) of the areas the study reports."""
+OFFLINE_FIELDS = (("value_drop_rel", "critic's value drop / |Q|"), ("action_change", "action change"))
+DIFF_REPS = 20_000
+
+
+def _order(m: Method) -> tuple[Any, ...]:
+    return (m.adversary, m.eps_unit or "", m.eps if m.eps is not None else -1.0, m.alpha or 0.0)
+
+
+def _by_sweep(per: Mapping[tuple[str, str], Mapping[Method, Any]], dataset: str) -> dict[str, Mapping[Method, Any]]:
+    return {label.split()[0]: curves for (d, label), curves in per.items() if d == dataset}
+
+
+def _estimate(values: Mapping[SeedKey, float]) -> stats.Estimate | None:
+    if len(values) < 2:
+        return None
+    (_, _, est), = stats.per_task(np.array(list(values.values()))[:, None])
+    return est
+
+
+def _difference(a: Mapping[SeedKey, float], b: Mapping[SeedKey, float], seed: int = 0) -> stats.Estimate:
+    """mean(a) - mean(b) with the 95% percentile interval of independent bootstrap resamples of each."""
+    x, y = np.array(list(a.values())), np.array(list(b.values()))
+    rng = np.random.default_rng(seed)
+    boot = (x[rng.integers(0, len(x), (DIFF_REPS, len(x)))].mean(1)
+            - y[rng.integers(0, len(y), (DIFF_REPS, len(y)))].mean(1))
+    low, high = np.percentile(boot, [2.5, 97.5])
+    return stats.Estimate(float(x.mean() - y.mean()), float(low), float(high))
+
+
+def offline_by_agent(runs: Sequence[Run], field: str) -> dict[SeedKey, float]:
+    """(run directory, seed) -> the agent's ``field`` averaged over the radii of its offline_robustness.jsonl."""
+    out: dict[SeedKey, list[float]] = {}
+    for run in runs:
+        for _, row in read_rows(run.run_dir / OFFLINE_FILE)[0]:
+            if float(row["eps"]) > 0:
+                out.setdefault((str(run.run_dir), int(row["seed"])), []).append(float(row[field]))
+    return {k: float(np.mean(v)) for k, v in out.items()}
+
+
+def best_variant(min_q: Mapping[Method, Any]) -> Method | None:
+    """The RAORL variant with the highest mean min-Q area (ties: the smaller radius)."""
+    scored = [(np.mean(list(c.areas().values())), m) for m, c in min_q.items() if m.adversary and c.areas()]
+    if not scored:
+        return None
+    best = max(v for v, _ in scored)
+    return min((m for v, m in scored if v == best), key=lambda m: (m.eps if m.eps is not None else 0.0))
+
+
+def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs: Sequence[Run],
+                     pairs: Sequence[tuple[Run, Any]], out_dir: Path) -> tuple[list[str], list[Path]]:
+    min_q = sweeps["min_q"]
+    base = next((m for m in min_q if not m.adversary), None)
+    if base is None or 0.0 not in min_q[base].points:
+        return [], []
+    clean = {m: c.points.get(0.0, {}) for m, c in min_q.items()}
+    methods = sorted(min_q, key=_order)
+    header = ["Method", "clean score", *(title for name, title in SWEEPS if name in sweeps),
+              "P(drop < ReBRAC's), min-Q", "clean cost vs ReBRAC", "P(clean > ReBRAC)"]
+    rows = []
+    for m in methods:
+        cells = [m.label(), _text(_estimate(clean[m]))]
+        cells += [_text(_estimate(sweeps[name][m].areas())) if m in sweeps[name] else "–"
+                  for name, _ in SWEEPS if name in sweeps]
+        if m == base:
+            cells += ["(reference)", "–", "–"]
+        else:
+            c = compare({dataset: ({k: -v for k, v in min_q[m].drops().items()},
+                                   {k: -v for k, v in min_q[base].drops().items()})}, m, base)
+            if c is None:
+                cells.append("–")
+            elif c.x.mean() > 0 and c.y.mean() > 0:  # the attack raised both: "degrades less" means nothing
+                cells.append(f"{c.improvement.text(2)} not testable")
+            else:
+                cells.append(f"{c.improvement.text(2)} {stats.verdict(c.improvement)}")
+            enough = len(clean[m]) >= 2 and len(clean[base]) >= 2
+            cells.append(_difference(clean[base], clean[m]).text() if enough else "–")
+            p = compare({dataset: (clean[m], clean[base])}, m, base)
+            cells.append("–" if p is None else p.improvement.text(2))
+        rows.append(cells)
+    best = best_variant(min_q)
+    lines = [f"### {dataset}", "", *table(header, rows), ""]
+    if best is not None:
+        lines += [f"Best radius by mean min-Q area: {best.label()}.", ""]
+    offline = [(title, offline_by_agent([r for r in runs if r.dataset == dataset], field))
+               for field, title in OFFLINE_FIELDS]
+    areas = {k: v for c in min_q.values() for k, v in c.areas().items()}
+    for title, scores in offline:
+        agents = sorted(set(scores) & set(areas))
+        if len(agents) >= 3:
+            tau = stats.rank_agreement(np.array([-scores[k] for k in agents]), np.array([areas[k] for k in agents]))
+            lines.append(f"- offline score {title}: Kendall tau with the min-Q area {tau.text(2)} over "
+                         f"{len(agents)} agents (positive: a smaller score ranks a more robust agent higher).")
+    if any(len(set(s) & set(areas)) >= 3 for _, s in offline):
+        lines.append("")
+    figures = [_trade_off_figure(dataset, sweeps, clean, base, out_dir)]
+    paper = next((m for m in min_q if m.adversary and m.eps is None and m.alpha is None), None)
+    shown = {m for m in (base, paper, best) if m is not None}
+    records = [dataclasses.replace(rec, run=run.method.label(), run_dir=run.method.label()) for run, rec in pairs
+               if run.dataset == dataset and run.method in shown and rec.condition.magnitude is not None
+               and rec.condition.label.split()[0] in ("min_q", "mass", "friction")]
+    if records:
+        from raorl.robustness import plot_robustness
+
+        path = out_dir / "radius" / f"{parse_spec(dataset).slug}_curves.png"
+        plot_robustness(records, path)
+        figures.append(path)
+    return lines, figures
+
+
+def _text(est: stats.Estimate | None) -> str:
+    return "–" if est is None else est.text()
+
+
+def _trade_off_figure(dataset: str, sweeps: dict[str, Mapping[Method, Any]], clean: Mapping[Method, Any],
+                      base: Method, out_dir: Path) -> Path:
+    """x = clean score, y = each sweep's area, one point per method with 95% intervals on both; ReBRAC marked."""
+    names = [(n, t) for n, t in SWEEPS if n in sweeps and n != "random"]
+    fig = Figure(figsize=(4.2 * len(names), 3.8), layout="constrained")
+    for ax, (name, title) in zip(np.atleast_1d(fig.subplots(1, len(names))), names):
+        for m in sorted(sweeps[name], key=_order):
+            cx, cy = _estimate(clean.get(m, {})), _estimate(sweeps[name][m].areas())
+            if cx is None or cy is None:
+                continue
+            ax.errorbar(cx.value, cy.value, xerr=[[cx.value - cx.low], [cx.high - cx.value]],
+                        yerr=[[cy.value - cy.low], [cy.high - cy.value]], fmt="*" if m == base else "o",
+                        markersize=12 if m == base else 6, color="black" if m == base else None, capsize=3,
+                        label=m.label())
+        ax.set_xlabel("clean score (final policy)")
+        ax.set_ylabel(title)
+        ax.grid(alpha=0.3)
+    fig.axes[0].legend(fontsize=7)
+    fig.suptitle(f"{dataset}: what each radius buys and costs", fontsize=9)
+    path = out_dir / "radius" / f"{parse_spec(dataset).slug}_trade_off.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def radius_section(pairs: Sequence[tuple[Run, Any]], runs: Sequence[Run], out_dir: Path) -> tuple[list[str], list[Path]]:
+    """The study's section and its trade-off figures; empty where no dataset has ReBRAC beside two or more RAORL
+    variants under the min-Q attack (not a radius study)."""
+    curves = robustness_curves(pairs)
+    datasets = sorted({d for d, _ in curves}, key=dataset_order)
+    lines, figures = [], []
+    for dataset in datasets:
+        sweeps = _by_sweep(curves, dataset)
+        if "min_q" not in sweeps or sum(m.adversary for m in sweeps["min_q"]) < 2:
+            continue
+        part, figs = _dataset_section(dataset, sweeps, runs, pairs, out_dir)
+        lines += part
+        figures += figs
+    if not lines:
+        return [], []
+    head = ["## Radius study", "",
+            "Per dataset, ReBRAC and each RAORL radius (`eps=... std`: a fraction of the state std per dimension; "
+            "without `std`: of the mean |s'-s|, the paper's unit). Clean score: the min-Q sweep's eps 0 point. "
+            "Areas: each agent's mean score along the sweep. P(drop < ReBRAC's): the probability that the "
+            "variant's drop from eps 0 to its mean over the larger radii is smaller than ReBRAC's (held above 0.5, "
+            "did not hold below, inconclusive when the interval contains 0.5). Clean cost: ReBRAC's mean clean "
+            "score minus the variant's. All intervals 95% bootstrap (rliable's stratified bootstrap over seeds).",
+            ""]
+    return head + lines, figures

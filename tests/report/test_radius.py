@@ -1,0 +1,52 @@
+"""raorl.report.radius: the radius study's section, on hand-made runs whose statistics are known."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from raorl.report import make_report
+from tests.report.test_report import write_attack, write_run
+
+ME = "raorl/walker2d/medium-expert-v0"
+
+
+def variant(root: Path, name: str, eps: float | None, clean: list[float], attacked: list[float],
+            adversary: bool = True) -> Path:
+    run = write_run(root, name, ME, "rebrac", adversary, clean)
+    config = json.loads((run / "config.json").read_text())
+    config["train"].update(eps=eps, eps_unit="state_std" if eps is not None else None)
+    (run / "config.json").write_text(json.dumps(config))
+    write_attack(run, {0.0: clean, 0.05: attacked, 0.1: attacked})
+    return run
+
+
+def test_the_section_judges_each_radius_against_rebrac(tmp_path: Path) -> None:
+    root = tmp_path / "study"
+    variant(root, "base", None, [90.0, 92.0, 94.0], [50.0, 52.0, 54.0], adversary=False)  # drops 40
+    paper = variant(root, "paper", None, [91.0, 92.0, 93.0], [51.0, 52.0, 53.0])          # drops 40, like ReBRAC
+    wide = variant(root, "wide", 0.1, [80.0, 81.0, 82.0], [75.0, 76.0, 77.0])             # drops 5, costs ~11
+    for run, drops in ((paper, [0.02, 0.03, 0.01]), (wide, [0.001, 0.002, 0.003])):
+        rows = [{"run_dir": str(run), "seed": s, "eps": e, "value_drop": 1.0, "value_drop_rel": d,
+                 "action_change": d, "states": 10} for s, d in enumerate(drops) for e in (0.0, 0.05)]
+        (run / "offline_robustness.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    written = make_report(root)
+    text = (root / "report" / "report.md").read_text()
+    section = text[text.index("## Radius study"):]
+    rows = {line.split(" | ")[0].strip("| "): line for line in section.splitlines() if line.startswith("| RAORL")}
+    # the wide radius degrades less in every pair of seeds: P = 1, held; it costs ReBRAC's 92 - 81 = 11 clean points
+    assert "1.00 [1.00, 1.00] held" in rows["RAORL (eps=0.1 std)"]
+    assert "11.0 [" in rows["RAORL (eps=0.1 std)"]
+    assert "held" not in rows["RAORL"] and "did not hold" not in rows["RAORL"]
+    assert "Best radius by mean min-Q area: RAORL (eps=0.1 std)." in section
+    # the wide radius has the smaller offline scores and the larger areas: tau over the 6 agents is positive
+    assert "critic's value drop / |Q|: Kendall tau with the min-Q area" in section
+    assert {p.name for p in written} >= {"walker2d-medium-expert-v0_trade_off.png", "walker2d-medium-expert-v0_curves.png"}
+
+
+def test_no_section_without_two_radii(tmp_path: Path) -> None:
+    root = tmp_path / "plain"
+    variant(root, "base", None, [90.0, 92.0, 94.0], [50.0, 52.0, 54.0], adversary=False)
+    variant(root, "paper", None, [91.0, 92.0, 93.0], [51.0, 52.0, 53.0])
+    make_report(root)
+    assert "## Radius study" not in (root / "report" / "report.md").read_text()
