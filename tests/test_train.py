@@ -32,6 +32,9 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     printed = capsys.readouterr().out
     assert "final normalised score" in printed and str(out) in printed
     assert f"the data's own level: {load(hopper_hdf5).data_level:.1f}" in printed
+    # where the time went: the parts are each measured, and add up to no more than the whole
+    timing = next(line for line in printed.splitlines() if line.startswith("time: "))
+    assert all(part in timing for part in ("data ", "compilation ", "updates ", "updates/s)", "evaluation ", "other "))
     rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
     assert [(r["step"], r["seed"]) for r in rows] == [(20, 0), (20, 1), (40, 0), (40, 1)]
     assert all(np.isfinite(r["score_mean"]) for r in rows)
@@ -49,6 +52,12 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     # the processor, beside the data's statistics: a dataset rebuilt on another CPU holds other episodes
     from raorl.machine import cpu_model
     assert cfg["versions"]["cpu"] == cpu_model() != ""
+
+
+def test_timing_parts_are_measured_separately(hopper_hdf5: Path, tmp_path: Path) -> None:
+    t = train(tiny_cfg(hopper_hdf5, tmp_path / "t"), progress=False).timing
+    assert t["update_count"] == 40 and t["compile"] > 0 and t["updates"] > 0 and t["evaluation"] > 0
+    assert t["data"] + t["compile"] + t["updates"] + t["evaluation"] <= t["total"]
 
 
 def test_seeds_differ_and_are_reproducible(hopper_hdf5: Path, tmp_path: Path) -> None:
@@ -187,17 +196,22 @@ def test_fresh_start_replaces_an_interrupted_start_and_refuses_a_finished_run(ho
 
 
 def test_nan_guard_keeps_last_good_checkpoint(hopper_hdf5: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    real = train_mod.train_chunk
+    real = train_mod.compile_chunk
     calls = {"n": 0}
 
-    def poisoned(*args, **kwargs):
-        states, keys, metrics = real(*args, **kwargs)
-        calls["n"] += 1
-        if calls["n"] == 2:
-            metrics = {k: v * np.nan for k, v in metrics.items()}
-        return states, keys, metrics
+    def poisoned_compile(*args, **kwargs):
+        chunk = real(*args, **kwargs)
 
-    monkeypatch.setattr(train_mod, "train_chunk", poisoned)
+        def poisoned(*chunk_args):
+            states, keys, metrics = chunk(*chunk_args)
+            calls["n"] += 1
+            if calls["n"] == 2:
+                metrics = {k: v * np.nan for k, v in metrics.items()}
+            return states, keys, metrics
+
+        return poisoned
+
+    monkeypatch.setattr(train_mod, "compile_chunk", poisoned_compile)
     out = tmp_path / "nan"
     with pytest.raises(TrainingDiverged, match="non-finite"):
         train(tiny_cfg(hopper_hdf5, out), progress=False)

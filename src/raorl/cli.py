@@ -37,6 +37,7 @@ def _cmd_train(args: TrainConfig) -> None:
     print(f"final normalised score: {' '.join(f'{s:.1f}' for s in result.scores)} "
           f"(mean {result.scores.mean():.1f} over {len(result.scores)} seed(s), step {result.step})"
           + ("" if result.data_level is None else f"; the data's own level: {result.data_level:.1f}"))
+    print(result.timing_line())
     print(f"run directory: {result.run_dir}")
     print(f"  agent files:    {result.run_dir / 'agent_seed*.safetensors'} (raorl eval / export / robustness)")
     print(f"  checkpoint:     {result.run_dir / 'checkpoint'} (for --resume)")

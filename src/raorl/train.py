@@ -59,6 +59,23 @@ class TrainResult:
     history: list[dict[str, Any]] = field(default_factory=list)
     data_level: float | None = None
     """The training data's own level in the same units (TransitionDataset.data_level)."""
+    timing: dict[str, float] = field(default_factory=dict)
+    """Where this process's time went, in seconds: data (loading, and building on first use), compile (XLA, once
+    per chunk shape), updates, evaluation, and total (the rest: setup, checkpoints, logs)."""
+
+    def timing_line(self) -> str:
+        """``time: 4 min 30 s = data 21 s + compilation 19 s + updates 3 min 42 s (90 updates/s) + ...``."""
+        t = self.timing
+        rest = t["total"] - t["data"] - t["compile"] - t["updates"] - t["evaluation"]
+        rate = f" ({t['update_count'] / t['updates']:.0f} updates/s)" if t["updates"] > 0 else ""
+        return (f"time: {_duration(t['total'])} = data {_duration(t['data'])} + compilation {_duration(t['compile'])}"
+                f" + updates {_duration(t['updates'])}{rate} + evaluation {_duration(t['evaluation'])}"
+                f" + other {_duration(rest)}")
+
+
+def _duration(seconds: float) -> str:
+    minutes, rest = divmod(max(seconds, 0.0), 60)
+    return f"{int(minutes)} min {rest:.0f} s" if minutes else f"{rest:.1f} s"
 
 
 class TrainingDiverged(RuntimeError):
@@ -160,6 +177,14 @@ def train_chunk(
         out = one_seed(slice_seed(states, 0), keys[0])
         return jax.tree_util.tree_map(lambda x: x[None], out)
     return jax.vmap(one_seed)(states, keys)
+
+
+def compile_chunk(states: Any, keys: jax.Array, data: dict[str, jax.Array], algo_name: str, acfg: Any, n_updates: int,
+                  period: int) -> Any:
+    """:func:`train_chunk` compiled ahead of its first call for these shapes: a callable (states, keys, data) ->
+    its output. The train loop compiles each chunk shape once this way, so that it can tell compilation time apart
+    from the updates' (the same XLA program as a plain call, so the same results)."""
+    return train_chunk.lower(states, keys, data, algo_name, acfg, n_updates, period).compile()
 
 
 def update_period(acfg: Any, chunk_start: int, n_updates: int) -> int:
@@ -354,7 +379,10 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool) -> 
         if trained:
             raise FileExistsError(f"{trained[0]}: {run_dir} already holds trained agents; choose another --out")
 
+    started = time.perf_counter()
     named = with_task(load(cfg.dataset), cfg.task)
+    timing = {"data": time.perf_counter() - started, "compile": 0.0, "updates": 0.0, "evaluation": 0.0,
+              "update_count": 0.0}
     ds = evaluable(named)
     if ds is not named:
         log(f"{cfg.dataset}: no reference returns (--ref-min-score/--ref-max-score): scores are undiscounted returns")
@@ -394,14 +422,21 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool) -> 
     writer = SummaryWriter(str(run_dir / "tb"), purge_step=step)
     scores = np.array([r["score_mean"] for r in history[-cfg.seeds:]]) if history else np.full(cfg.seeds, np.nan)
     bar = tqdm(total=cfg.steps, initial=step, disable=not progress, unit="upd", dynamic_ncols=True)
+    executables: dict[tuple[int, int], Any] = {}
     try:
         while step < cfg.steps:
             n = min(cfg.eval_every, cfg.steps - step)
             t0 = time.perf_counter()
-            new_states, new_keys, metrics = train_chunk(states, keys, data, cfg.algo, acfg, n,
-                                                        update_period(acfg, step, n))
+            period = update_period(acfg, step, n)
+            if (n, period) not in executables:  # compiled ahead, so that its time is told apart from the updates'
+                executables[(n, period)] = compile_chunk(states, keys, data, cfg.algo, acfg, n, period)
+            t_compiled = time.perf_counter()
+            timing["compile"] += t_compiled - t0
+            new_states, new_keys, metrics = executables[(n, period)](states, keys, data)
             metrics = jax.device_get(metrics)
-            elapsed = time.perf_counter() - t0
+            elapsed = time.perf_counter() - t_compiled
+            timing["updates"] += elapsed
+            timing["update_count"] += n
             bad = [k for k, v in metrics.items() if not np.all(np.isfinite(v))]
             if bad:
                 raise TrainingDiverged(
@@ -409,9 +444,11 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool) -> 
                     f"the last good checkpoint (step {step}) is in {ckpt_dir}")
             states, keys, step = new_states, new_keys, step + n
             # scored as the agent files will store them, so the committed files reproduce these numbers
+            t_eval = time.perf_counter()
             means, stds = evaluate_states(cfg.algo, acfg, stored_actors(states, cfg.weights_dtype), cfg.seeds,
                                           ds.env_id, cfg.eval_episodes,
                                           seed=eval_seed(cfg.seed, step), ref=ref)
+            timing["evaluation"] += time.perf_counter() - t_eval
             scores = means
             # the interval's whole cost (updates and evaluation, all seeds): what raorl.report.compute adds up
             wall_s = time.perf_counter() - t0
@@ -438,8 +475,9 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool) -> 
     label = f"{cfg.algo}{' + RAORL' if cfg.adversary else ''}"
     plot_score_curves({label: history}, run_dir / "learning_curve.png", title=f"{label} on {ds.name}",
                       data_level=ds.data_level)
+    timing["total"] = time.perf_counter() - started
     return TrainResult(run_dir=run_dir, step=step, scores=np.asarray(scores), history=history,
-                       data_level=ds.data_level)
+                       data_level=ds.data_level, timing=timing)
 
 
 def _read_metrics(path: Path) -> list[dict[str, Any]]:
