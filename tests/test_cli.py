@@ -43,7 +43,7 @@ def test_bad_flag_value_names_the_option_and_the_value(capsys: pytest.CaptureFix
 def test_unknown_command_lists_the_commands(capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("COLUMNS", "200")
     assert main(["trian"]) == 2
-    assert "Available subcommands: train, eval, export, robustness, sweep" in capsys.readouterr().err
+    assert "Available subcommands: train, eval, export, robustness, offline-robustness, sweep" in capsys.readouterr().err
     assert main([]) == 0 and main(["data", "--help"]) == 0
     out = capsys.readouterr().out
     assert "• train" in out and "• info" in out and "usage: raorl data" in out
