@@ -21,8 +21,6 @@ TASK_HINT = ("add --env-id <Gymnasium id, e.g. Hopper-v5> (and --ref-min-score/-
 def with_task(ds: TransitionDataset, flags: TaskFlags) -> TransitionDataset:
     """``ds`` with the task the flags name (checked against Gymnasium's registry and the data's sizes); the
     fields the flags leave unset keep what the data say."""
-    if flags.env_id is None and flags.ref_min_score is None:
-        return ds
     env_id = ds.env_id
     if flags.env_id is not None:
         try:
@@ -33,6 +31,8 @@ def with_task(ds: TransitionDataset, flags: TaskFlags) -> TransitionDataset:
     refs = (ds.ref_min_score, ds.ref_max_score)
     if flags.ref_min_score is not None:
         refs = (flags.ref_min_score, flags.ref_max_score)
+    if (env_id, *refs) == (ds.env_id, ds.ref_min_score, ds.ref_max_score):
+        return ds
     # the constructor checks the observation and action sizes against the environment, naming the file
     return dataclasses.replace(ds, env_id=env_id, ref_min_score=refs[0], ref_max_score=refs[1])
 

@@ -53,10 +53,13 @@ def run_offline_cli(args: OfflineRobustnessArgs) -> Iterator[str]:
     from raorl.data import load
     from raorl.train import read_run_config
 
+    sampled: dict[str, np.ndarray] = {}  # runs of one dataset (a sweep's seeds) share its load and its sample
     for run_dir in args.runs:
         config = read_run_config(run_dir)[0]
         dataset = args.dataset or config["dataset"]
-        states = sample_states(load(dataset).observations, args.states, args.seed)
+        if dataset not in sampled:
+            sampled[dataset] = sample_states(load(dataset).observations, args.states, args.seed)
+        states = sampled[dataset]
         rows = []
         for agent in load_agents(run_dir):
             scores = offline_scores(agent, states, args.eps, args.attack_steps, args.seed)
