@@ -97,3 +97,63 @@ def target_policy_noise(key: jax.Array, shape: tuple[int, ...], std: float, clip
     the action bounds. Kept separate from the addition so the adversary can reuse the same noise.
     """
     return jnp.clip(std * jax.random.normal(key, shape), -clip, clip)
+
+
+def sac_actor_loss(log_prob: jax.Array, q: jax.Array, alpha: jax.Array | float) -> jax.Array:
+    """SAC's policy loss mean_b(alpha * log pi(a~_b | s_b) - Q(s_b, a~_b)), a~ ~ pi reparameterised
+    (Haarnoja et al. 2018, Eq. 7 as written in Eq. 18 of the applications paper); SAC-N takes Q = min over the
+    ensemble (An et al. 2021). ``alpha`` is the entropy weight before this update (not differentiated)."""
+    _check(log_prob, 1, "log_prob")
+    _check_same(log_prob, q, "log_prob, q")
+    return jnp.mean(jax.lax.stop_gradient(alpha) * log_prob - q)
+
+
+def sac_alpha_loss(log_alpha: jax.Array, log_prob: jax.Array, target_entropy: float) -> jax.Array:
+    """Automatic entropy tuning -mean_b(log alpha * (log pi(a~_b | s_b) + H_target)) (Haarnoja et al. 2018b, Eq. 18,
+    on log alpha as rlkit and RORL optimise it); the log-probabilities are not differentiated."""
+    _check(log_prob, 1, "log_prob")
+    return -jnp.mean(log_alpha * jax.lax.stop_gradient(log_prob + target_entropy))
+
+
+def gaussian_symmetric_kl(mean_p: jax.Array, log_std_p: jax.Array, mean_q: jax.Array, log_std_q: jax.Array) -> jax.Array:
+    """KL(p || q) + KL(q || p) of diagonal Gaussians, summed over the last axis: RORL's policy-smoothing distance
+    D_J(pi(.|s), pi(.|s~)) on the pre-tanh Gaussians (Yang et al. 2022, Eq. 4). All inputs (..., act_dim)."""
+    for x, name in ((log_std_p, "log_std_p"), (mean_q, "mean_q"), (log_std_q, "log_std_q")):
+        _check_same(mean_p, x, f"mean_p, {name}")
+    var_p, var_q = jnp.exp(2.0 * log_std_p), jnp.exp(2.0 * log_std_q)
+    sq = (mean_p - mean_q) ** 2
+    kl_pq = log_std_q - log_std_p + (var_p + sq) / (2.0 * var_q) - 0.5
+    kl_qp = log_std_p - log_std_q + (var_q + sq) / (2.0 * var_p) - 0.5
+    return jnp.sum(kl_pq + kl_qp, axis=-1)
+
+
+def max_over_samples(values: jax.Array) -> jax.Array:
+    """mean_b max_k values[b, k]: RORL's worst case over the num_samples perturbed copies of each state
+    (Yang et al. 2022, Eqs. 3-4: the max over s~ in the ball, estimated from the samples). ``values`` (B, K)."""
+    _check(values, 2, "values")
+    return jnp.mean(jnp.max(values, axis=1))
+
+
+def asymmetric_smoothing(diff: jax.Array, tau: float) -> jax.Array:
+    """RORL's Q-smoothing penalty per element, (1 - tau) * max(d, 0)^2 + tau * min(d, 0)^2 with
+    d = Q(s~, a) - Q(s, a) (Yang et al. 2022, Eq. 3; the weights as RORL's code assigns them: with tau = 0.2 a
+    perturbed value above the clean one costs 4x one below it). Same shape as ``diff``."""
+    return (1.0 - tau) * jnp.maximum(diff, 0.0) ** 2 + tau * jnp.minimum(diff, 0.0) ** 2
+
+
+def ood_penalty(q_ood: jax.Array, weight: jax.Array | float) -> jax.Array:
+    """RORL's OOD loss mean (Q_i(s~, a~) - y_i)^2 with the pseudo-target y_i = Q_i(s~, a~) - weight * std_j Q_j(s~, a~)
+    held fixed (Yang et al. 2022, Eq. 5): each critic is pulled down by ``weight`` ensemble standard deviations
+    (unbiased, as torch.std) at perturbed states with the policy's actions. ``q_ood`` is (num_critics, N)."""
+    _check(q_ood, 2, "q_ood")
+    if q_ood.shape[0] < 2:
+        raise ValueError(f"q_ood: the ensemble's std needs at least 2 critics, got shape {q_ood.shape}")
+    target = jax.lax.stop_gradient(q_ood - weight * jnp.std(q_ood, axis=0, ddof=1))
+    return jnp.mean((target - q_ood) ** 2)
+
+
+def decayed_weight(step: jax.Array, start: float, minimum: float, decay: float) -> jax.Array:
+    """max(start - decay * step, minimum): RORL's OOD weight at update ``step`` (0-based), lowered by ``decay``
+    after each update down to ``minimum``."""
+    # in the default float type (float64 under jax_enable_x64), so a float64 check reproduces RORL's Python floats
+    return jnp.maximum(start - decay * jnp.asarray(step, jnp.result_type(float)), minimum)

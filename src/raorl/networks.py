@@ -95,14 +95,19 @@ class TanhGaussianActor(nn.Module):
     action_dim: int
     hidden_dims: Sequence[int] = (256, 256)
     state_dependent_std: bool = True
+    out_scale: float | None = None
+    """Half-width of the uniform init of the output layer (RORL / rlkit: 1e-3); None: the fan-in default (IQL)."""
+    bias_const: float | None = None
+    """Constant init of the hidden biases (RORL / rlkit: 0.1); None: PyTorch's fan-in uniform."""
 
     @nn.compact
     def __call__(self, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
         if self.state_dependent_std:
-            out = MLP(self.hidden_dims, 2 * self.action_dim, out_scale=None)(obs)
+            # one output layer for both heads: the same function as rlkit's separate mean and log-std layers
+            out = MLP(self.hidden_dims, 2 * self.action_dim, out_scale=self.out_scale, bias_const=self.bias_const)(obs)
             mean, log_std = jnp.split(out, 2, axis=-1)
         else:
-            mean = MLP(self.hidden_dims, self.action_dim, out_scale=None)(obs)
+            mean = MLP(self.hidden_dims, self.action_dim, out_scale=self.out_scale, bias_const=self.bias_const)(obs)
             log_std = self.param("log_std", nn.initializers.zeros, (self.action_dim,))
             log_std = jnp.broadcast_to(log_std, mean.shape)
         return mean, jnp.clip(log_std, LOG_STD_MIN, LOG_STD_MAX)

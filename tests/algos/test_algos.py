@@ -217,7 +217,10 @@ def test_state_checkpoint_round_trip(algo: str, tmp_path: Path) -> None:
     save_state(tmp_path / "state.msgpack", state)
     restored = load_state(tmp_path / "state.msgpack", fresh_state(algo, cfg, seed=5))
     assert leaves_equal(state, restored) and restored.act_dim == ACT_DIM
-    assert ALGOS[algo].actor_params(restored) is restored.actor
+    if algo in ("sac_n", "rorl"):  # the export cuts the output layer to the mean head (tests/algos/test_rorl.py)
+        assert leaves_equal(ALGOS[algo].actor_params(restored), ALGOS[algo].actor_params(state))
+    else:
+        assert ALGOS[algo].actor_params(restored) is restored.actor
 
 
 def test_clip_to_data_needs_bounds() -> None:
@@ -308,7 +311,8 @@ def test_every_shipped_config_is_valid(algo: str) -> None:
     for family in families:
         for level in KNOWN_LEVELS:
           for profile in algos.PROFILES:
-            get_config(algo, f"{family}-{level}-v2", profile)
+            if algo in algos.PROFILE_ALGOS.get(profile, algos.ALGOS):
+                get_config(algo, f"{family}-{level}-v2", profile)
 
 
 def test_bad_yaml_names_the_file_and_field(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -9,8 +9,9 @@ Config defaults, unknown levels the family defaults.
 
 Profiles name the training budget a set of hyperparameters was tuned for (:data:`PROFILES`):
 ``d4rl-1m`` is the top level of each file (CORL's values, tuned on D4RL at 1M updates of batch
-1024, which a profile section therefore never needs to repeat), ``cpu-60k`` the values selected for
-60k updates of batch 256 on the locally built datasets (docs/tuning.md). :func:`resolve_profile`
+1024, which a profile section therefore never needs to repeat; for sac_n and rorl the values RORL published,
+tuned on D4RL at 3M x 256), ``cpu-60k`` the values selected for 60k updates of batch 256 on the locally built
+datasets (docs/tuning.md), ``rorl-attack`` RORL's settings for its adversarial experiments (rorl only). :func:`resolve_profile`
 says which one ``auto`` means for a dataset and budget.
 
 Override names are the Config's field names, plus, for its ``adversary`` field:
@@ -36,17 +37,19 @@ from pathlib import Path
 from typing import Any, Literal
 
 from raorl.adversary import AdversaryConfig
-from raorl.algos import iql, rebrac, td3bc
+from raorl.algos import iql, rebrac, rorl, sac_n, td3bc
 from raorl.commands.train import Profile
 from raorl.data.spec import DatasetSpec
 from raorl.data.spec import parse as parse_spec
 from raorl.validation import RULES, ConfigError, jsonable, parse, read_yaml, unknown_field
 
-ALGOS: dict[str, types.ModuleType] = {"rebrac": rebrac, "td3bc": td3bc, "iql": iql}
+ALGOS: dict[str, types.ModuleType] = {"rebrac": rebrac, "td3bc": td3bc, "iql": iql, "sac_n": sac_n, "rorl": rorl}
 
 PROFILES: tuple[str, ...] = typing.get_args(Profile)[1:]
 """Named hyperparameter sets; d4rl-1m is every YAML file's top level, the others its ``profiles`` sections."""
 SectionProfile = Literal[PROFILES[1:]]  # type: ignore[valid-type]
+PROFILE_ALGOS: dict[str, tuple[str, ...]] = {"rorl-attack": ("rorl",)}
+"""Profiles that name one method's published settings, and the algorithms they belong to (the others: every one)."""
 CPU_PROFILE_MAX_STEPS = 200_000
 """``auto`` picks cpu-60k for a locally built dataset trained for at most this many updates."""
 
@@ -71,6 +74,8 @@ def get_config(algo: str, dataset: DatasetSpec | str, profile: str = "d4rl-1m", 
         raise ConfigError(f"get_config: field algo: unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
     if profile not in PROFILES:
         raise ConfigError(f"get_config: field profile: unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
+    if algo not in PROFILE_ALGOS.get(profile, ALGOS):
+        raise ConfigError(f"get_config: field profile: {profile!r} is a profile of {', '.join(PROFILE_ALGOS[profile])} only")
     spec = parse_spec(dataset) if isinstance(dataset, str) else dataset
     kind = ALGOS[algo].Config
     record = jsonable(kind())

@@ -15,14 +15,15 @@ RadiusUnit = Literal["state_change", "state_std"]
 
 WeightsDtype = Literal["float16", "float32"]
 """Precision of the weights in a run's agent files."""
-Profile = Literal["auto", "d4rl-1m", "cpu-60k"]
+Profile = Literal["auto", "d4rl-1m", "cpu-60k", "rorl-attack"]
 """Named hyperparameter sets of configs/ (raorl.algos.resolve_profile says what auto stands for)."""
 
 DEFAULT_DATASET = "raorl/hopper/medium-small-v0"
 """The embedded default: 100k transitions of the shipped hopper medium policy, built in about a minute."""
 
 
-Algorithm = Literal["rebrac", "td3bc", "iql"]
+Algorithm = Literal["rebrac", "td3bc", "iql", "sac_n", "rorl"]
+"""Base algorithm: ReBRAC, TD3+BC, IQL, SAC-N, or RORL (SAC-N with conservative smoothing, the robust baseline)."""
 
 
 @dataclass(frozen=True)
@@ -60,8 +61,9 @@ class TrainConfig:
     """The task of one's own data (--env-id, --ref-min-score, --ref-max-score)."""
     algo: Algorithm = "rebrac"
     """Base algorithm."""
-    adversary: bool = True
-    """Use the relaxed state adversary (RAORL); --no-adversary trains the base algorithm."""
+    adversary: bool | None = None
+    """Use the relaxed state adversary (RAORL); --no-adversary trains the base algorithm. Default: on, except for
+    rorl (a robust method of its own, compared with RAORL as it is; --adversary puts the adversary on it too)."""
     alpha: UnitInterval | None = None
     """Relaxation weight of the clean target (paper Eq. 7); default from configs/."""
     eps: UnitInterval | None = None
@@ -94,7 +96,11 @@ class TrainConfig:
     profile: Profile = "auto"
     """Hyperparameter set of configs/: d4rl-1m (CORL's, tuned on D4RL at 1M x 1024), cpu-60k (tuned for
     60k x 256 on the locally built datasets); auto: cpu-60k for raorl/* datasets at <= 200k updates,
-    d4rl-1m otherwise (D4RL and Minari files, the paper's 1M budget)."""
+    d4rl-1m otherwise (D4RL and Minari files, the paper's 1M budget); rorl-attack (rorl only): RORL's settings for
+    its adversarial experiments, where it published them (medium datasets), its benchmark settings elsewhere."""
 
     def __post_init__(self) -> None:
         check_fields(self)
+        if self.adversary is None:
+            # resolved once here, so config.json, sweeps and reports always see a bool
+            object.__setattr__(self, "adversary", self.algo != "rorl")

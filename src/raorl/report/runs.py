@@ -8,10 +8,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from raorl.algos.sac_n import Config as SacNConfig
 from raorl.jsonl import read_rows
 from raorl.validation import READS, parse
 
-BASE_LABELS = {"rebrac": "ReBRAC", "td3bc": "TD3+BC", "iql": "IQL"}
+ENSEMBLE_NAMED = ("sac_n", "rorl")
+"""Bases whose label carries the ensemble size (RORL-2, RORL-10)."""
+BASE_LABELS = {"rebrac": "ReBRAC", "td3bc": "TD3+BC", "iql": "IQL", "sac_n": "SAC-N", "rorl": "RORL"}
 
 
 @dataclass(frozen=True)
@@ -19,7 +22,7 @@ class Method:
     """What was trained: a base algorithm, with or without the adversary, and its settings."""
 
     algo: str
-    """Base algorithm (rebrac, td3bc, iql)."""
+    """Base algorithm (rebrac, td3bc, iql, sac_n, rorl)."""
     adversary: bool
     """Trained with the relaxed state adversary."""
     eps: float | None = None
@@ -35,6 +38,10 @@ class Method:
     def base_label(self) -> str:
         """The paper's name: RAORL is ReBRAC + the adversary, others get '+RA'."""
         base = BASE_LABELS.get(self.algo, self.algo)
+        if self.algo in ENSEMBLE_NAMED:
+            # RORL-2 / RORL-10 as the RAORL paper names them: the size of the critic ensemble
+            given = [o.split("=", 1)[1] for o in self.overrides if o.startswith("num_critics=")]
+            base = f"{base}-{given[-1] if given else SacNConfig.num_critics}"
         if not self.adversary:
             return base
         return "RAORL" if self.algo == "rebrac" else f"{base}+RA"
