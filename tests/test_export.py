@@ -11,10 +11,11 @@ from raorl.export import NumpyActor, export_run
 from raorl.train import TrainConfig, load_run, train
 
 
-@pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql"])
+@pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql", "rorl"])
 def test_npz_export_matches_jax(algo: str, hopper_hdf5: Path, tmp_path: Path) -> None:
+    small = ("num_critics=2", "num_samples=2") if algo == "rorl" else ()
     cfg = TrainConfig(dataset=str(hopper_hdf5), algo=algo, out=tmp_path / "run", steps=30, eval_every=30,
-                      eval_episodes=1, batch_size=32, set=("hidden_dims=[32,32]",))
+                      eval_episodes=1, batch_size=32, set=("hidden_dims=[32,32]", *small))
     train(cfg, progress=False)
     (path,) = export_run(tmp_path / "run", "npz")
     actor = NumpyActor.load(path)

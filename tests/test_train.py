@@ -18,8 +18,13 @@ from raorl.train import TrainConfig, TrainingDiverged, load_checkpoint, load_run
 TINY = ("hidden_dims=[32,32]",)
 
 
+# RORL with a small ensemble and few perturbed samples, for the same reason
+TINY_RORL = TINY + ("num_critics=2", "num_samples=2")
+
+
 def tiny_cfg(dataset: Path, out: Path, **kw) -> TrainConfig:
-    base = dict(dataset=str(dataset), out=out, steps=40, eval_every=20, eval_episodes=1, batch_size=32, set=TINY)
+    tiny = TINY_RORL if kw.get("algo") in ("rorl", "sac_n") else TINY
+    base = dict(dataset=str(dataset), out=out, steps=40, eval_every=20, eval_episodes=1, batch_size=32, set=tiny)
     base.update(kw)
     return TrainConfig(**base)
 
@@ -84,7 +89,7 @@ def kill_after_first_checkpoint(cfg: TrainConfig, monkeypatch: pytest.MonkeyPatc
             train(cfg, progress=False)
 
 
-@pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql"])
+@pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql", "rorl"])
 def test_resume_equals_uninterrupted(algo: str, hopper_hdf5: Path, tmp_path: Path,
                                      monkeypatch: pytest.MonkeyPatch) -> None:
     full = train(tiny_cfg(hopper_hdf5, tmp_path / "full", algo=algo), progress=False)
@@ -116,7 +121,7 @@ def drop_timings(path: Path) -> list[dict]:
             for r in path.read_text().splitlines()]
 
 
-@pytest.mark.parametrize("algo", ["rebrac", "td3bc"])
+@pytest.mark.parametrize("algo", ["rebrac", "td3bc", "rorl"])
 def test_extending_a_finished_run_equals_the_longer_run(algo: str, hopper_hdf5: Path, tmp_path: Path) -> None:
     longer = train(tiny_cfg(hopper_hdf5, tmp_path / "long", algo=algo, steps=80), progress=False)
     train(tiny_cfg(hopper_hdf5, tmp_path / "ext", algo=algo, steps=40), progress=False)
@@ -305,3 +310,10 @@ def test_one_writer_per_run_directory(hopper_hdf5: Path, tmp_path: Path, capsys:
     resumed = train(tiny_cfg(hopper_hdf5, out, resume=True), progress=False)
     assert resumed.step == 40
     assert [json.loads(r)["step"] for r in (out / "metrics.jsonl").read_text().splitlines()] == [20, 40]
+
+
+def test_rorl_trains_without_the_adversary_unless_asked() -> None:
+    # RORL is the robust baseline RAORL is compared with: by default it runs as published
+    assert TrainConfig(algo="rorl").adversary is False
+    assert TrainConfig(algo="rorl", adversary=True).adversary is True
+    assert TrainConfig(algo="sac_n").adversary is True and TrainConfig().adversary is True

@@ -464,3 +464,29 @@ def test_a_first_order_condition_without_steps_means_the_default() -> None:
 def test_a_grid_with_a_repeated_value_is_refused(grid: dict) -> None:
     with pytest.raises(ValueError, match="repeats a value"):
         RobustnessGrid(**grid)
+
+
+def test_a_rorl_run_is_attacked_like_the_others(hopper_hdf5: Path, tmp_path: Path) -> None:
+    from raorl.algos import sac_n
+    from raorl.data import load as load_dataset
+    from raorl.train import TrainConfig, load_run, train
+
+    run = train(TrainConfig(dataset=str(hopper_hdf5), algo="rorl", out=tmp_path / "run", steps=4, eval_every=4,
+                            eval_episodes=1, batch_size=16, set=("hidden_dims=[16,16]", "num_critics=3",
+                                                                 "num_samples=2")), progress=False).run_dir
+    (agent,) = rb.load_agents(run)
+    assert agent.algo == "rorl" and agent.q is not None
+    loaded = load_run(run)
+    obs = np.asarray(load_dataset(hopper_hdf5).observations[:5])
+    action = np.asarray(agent.act(obs))
+    # the min-Q attack reads the ensemble's mean, as RORL's attacker does
+    critic = sac_n.networks(loaded.state(0).act_dim, loaded.acfg)[1]
+    state = loaded.state(0)
+    q_all = critic.apply(state.critic, (obs - state.obs_mean) / state.obs_std, action)
+    np.testing.assert_allclose(agent.q(obs, action), q_all.mean(0), rtol=1e-5)
+    assert q_all.shape == (3, 5)
+    records = evaluate_robustness([agent], out_dir=tmp_path / "robust", attack="min_q", eps=[0.0, 0.1],
+                                  episodes=1, seed=0)
+    assert sorted(r.condition.eps for r in records) == [0.0, 0.1]
+    records = evaluate_robustness([agent], out_dir=tmp_path / "mass", dynamics="mass", ratios=[0.5], episodes=1, seed=0)
+    assert len(records) == 1 and np.isfinite(records[0].returns).all()
