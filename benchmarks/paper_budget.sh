@@ -12,6 +12,8 @@
 # thousand 4-seed updates per second) plus 20 evaluations per trial. This was NOT measured (it has not
 # been run on a GPU yet); each trial's DONE file records its duration_s.
 # STEPS and EVAL_EVERY in the environment shrink the budget for a smoke test.
+# RORL=1 adds the robust baseline at its own budget: RORL-2 and RORL-10 (its published benchmark settings,
+# configs/rorl/), RORL_STEPS updates (default 3 x STEPS: RORL's 3000 epochs x 1000 updates) of batch 256, 4 seeds.
 #
 # Results use the sweep layout (OUT/trials/<name>/, as `raorl sweep`), so `raorl report OUT`
 # reads them; the script writes OUT/report/ itself at the end. Rerunning the same command resumes
@@ -19,7 +21,7 @@
 set -euo pipefail
 
 if [ $# -lt 1 ] || [ "$1" = "-h" ] || [ "$1" = "--help" ]; then
-  sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 fi
 DATASET="$1"
@@ -28,6 +30,7 @@ OUT="${2:-results/paper_budget/$SLUG}"
 PY="${PYTHON:-python}"
 STEPS="${STEPS:-1000000}"
 EVAL_EVERY="${EVAL_EVERY:-50000}"
+RORL_STEPS="${RORL_STEPS:-$((STEPS * 3))}"
 
 set +e
 "$PY" - <<'PYEOF'
@@ -63,6 +66,19 @@ grids:
     algorithms: [rebrac]
     adversary: [true, false]
 YAML
+if [ "${RORL:-0}" = "1" ]; then
+  for n in 2 10; do
+    cat >> "$OUT/spec.yaml" <<YAML
+  - datasets: ["$DATASET"]   # RORL-$n at RORL's budget
+    algorithms: [rorl]
+    adversary: [false]
+    set: [num_critics=$n]
+    steps: $RORL_STEPS
+    batch_size: 256
+    tag: n$n
+YAML
+  done
+fi
 
 # local backend: the trials run one after another in this process, each with the whole GPU
 # (Ray's one-CPU-per-trial scheduling and single-threaded XLA are for CPU machines)

@@ -60,6 +60,10 @@ XLA_SINGLE_THREAD = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_thr
 """XLA_FLAGS that keep XLA's CPU backend on one thread."""
 
 Threads = Literal["all", "1"]
+ENSEMBLE_ALGOS = ("sac_n", "rorl")
+"""Algorithms measured at each critic ensemble size of --ensembles."""
+D3RLPY_ALGOS = ("rebrac", "td3bc", "iql")
+"""Algorithms d3rlpy has a counterpart of (it has no SAC-N or RORL)."""
 
 
 @dataclass(frozen=True)
@@ -68,8 +72,11 @@ class BenchConfig:
 
     __pydantic_config__ = RULES
 
-    algos: Annotated[tuple[Literal["rebrac", "td3bc", "iql"], ...], NonEmpty] = ("rebrac", "td3bc", "iql")
-    """Algorithms to measure (each with the adversary on and off)."""
+    algos: Annotated[tuple[Literal["rebrac", "td3bc", "iql", "sac_n", "rorl"], ...], NonEmpty] = (
+        "rebrac", "td3bc", "iql", "sac_n", "rorl")
+    """Algorithms to measure (each with the adversary on and off; sac_n and rorl at every size of --ensembles)."""
+    ensembles: Annotated[tuple[AtLeastOne, ...], NonEmpty] = (2, 10)
+    """Critic ensemble sizes of sac_n and rorl (the RAORL paper's RORL-2 and RORL-10)."""
     batch_sizes: Annotated[tuple[AtLeastOne, ...], NonEmpty] = (256, 1024)
     """Minibatch sizes to measure."""
     seeds: Annotated[tuple[AtLeastOne, ...], NonEmpty] = (1,)
@@ -231,12 +238,14 @@ def _network(hidden: Sequence[int], critic_ln: bool, value: bool = False) -> str
 
 
 def raorl_contender(ds: TransitionDataset, algo_name: str, batch_size: int, adversary: bool, updates: int,
-                    count_flops: bool = True, seeds: int = 1) -> Contender:
-    """``train_chunk`` of ``seeds`` seeds, configured and called exactly as ``raorl train --seeds`` would for DATASET_ID.
+                    count_flops: bool = True, seeds: int = 1, num_critics: int | None = None) -> Contender:
+    """``train_chunk`` of ``seeds`` seeds, configured and called exactly as ``raorl train --seeds`` would for DATASET_ID
+    (with ``--set num_critics=N`` where given, named e.g. rorl-10).
 
     Its work is ``updates * seeds`` seed-updates, so rates compare per seed across seed counts.
     """
-    tcfg = train.TrainConfig(algo=algo_name, adversary=adversary, batch_size=batch_size)
+    overrides = () if num_critics is None else (f"num_critics={num_critics}",)
+    tcfg = train.TrainConfig(algo=algo_name, adversary=adversary, batch_size=batch_size, set=overrides)
     acfg = train.algo_config(tcfg, DATASET_ID)
     algo = algos.ALGOS[algo_name]
     arrays, mean, std = train.prepare_arrays(ds, acfg)
@@ -253,8 +262,11 @@ def raorl_contender(ds: TransitionDataset, algo_name: str, batch_size: int, adve
         carry[:] = [states, keys]
 
     network = _network(acfg.hidden_dims, getattr(acfg, "critic_layer_norm", False), value=algo_name == "iql")
-    label = f"raorl {algo_name}{' +adv' if adversary else ''} b{batch_size}{f' x{seeds} seeds' if seeds > 1 else ''}"
-    return Contender(label, "raorl", algo_name, batch_size, adversary, seeds, network, run, updates * seeds, flops, period)
+    if num_critics is not None:
+        network += f" x{num_critics} critics"
+    name = algo_name if num_critics is None else f"{algo_name}-{num_critics}"
+    label = f"raorl {name}{' +adv' if adversary else ''} b{batch_size}{f' x{seeds} seeds' if seeds > 1 else ''}"
+    return Contender(label, "raorl", name, batch_size, adversary, seeds, network, run, updates * seeds, flops, period)
 
 
 def d3rlpy_contender(buffer: Any, algo_name: str, batch_size: int, hidden: Sequence[int] | None, critic_ln: bool,
@@ -373,11 +385,14 @@ def worker(cfg: BenchConfig, threads: Threads, log: Callable[[str], None]) -> di
                                            action_space=d3rlpy.ActionSpace.CONTINUOUS)
     for batch_size in cfg.batch_sizes:
         for algo_name in cfg.algos:
-            for adversary in (False, True):
-                for seeds in cfg.seeds:
-                    log(f"[threads={threads}] building raorl {algo_name} adversary={adversary} b{batch_size} seeds={seeds}")
-                    contenders.append(raorl_contender(ds, algo_name, batch_size, adversary, cfg.updates, seeds=seeds))
-            if buffer is not None:
+            for num_critics in cfg.ensembles if algo_name in ENSEMBLE_ALGOS else (None,):
+                for adversary in (False, True):
+                    for seeds in cfg.seeds:
+                        log(f"[threads={threads}] building raorl {algo_name} critics={num_critics} "
+                            f"adversary={adversary} b{batch_size} seeds={seeds}")
+                        contenders.append(raorl_contender(ds, algo_name, batch_size, adversary, cfg.updates, seeds=seeds,
+                                                          num_critics=num_critics))
+            if buffer is not None and algo_name in D3RLPY_ALGOS:
                 acfg = train.algo_config(train.TrainConfig(algo=algo_name, batch_size=batch_size), DATASET_ID)
                 ln = getattr(acfg, "critic_layer_norm", False)
                 contenders.append(d3rlpy_contender(buffer, algo_name, batch_size, acfg.hidden_dims, ln, cfg.d3rlpy_updates))
@@ -408,7 +423,8 @@ def run_setting(cfg: BenchConfig, threads: Threads) -> dict[str, Any]:
 def _worker_main(spec_path: str) -> None:
     spec = json.loads(Path(spec_path).read_text())
     raw = spec["cfg"]
-    cfg = BenchConfig(**{**raw, "json": None, **{k: tuple(raw[k]) for k in ("algos", "batch_sizes", "seeds", "threads")}})
+    cfg = BenchConfig(**{**raw, "json": None,
+                         **{k: tuple(raw[k]) for k in ("algos", "ensembles", "batch_sizes", "seeds", "threads")}})
     result = worker(cfg, spec["threads"], log=lambda s: print(s, file=sys.stderr, flush=True))
     Path(spec["out"]).write_text(json.dumps(result))
 
@@ -468,6 +484,10 @@ def report(setting: dict[str, Any], threads: Threads) -> tuple[str, list[dict[st
                 med, lo, hi = paired_ratio(r, single)
                 lines.append(f"| {r['label'].removeprefix('raorl ')}: seed-updates/s against 1 seed | {med:.2f} | {lo:.2f}-{hi:.2f} |")
             continue
+        rebrac = by_label.get(f"raorl rebrac b{b}")
+        if algo.split("-")[0] in ENSEMBLE_ALGOS and not r["adversary"] and rebrac is not None:
+            med, lo, hi = paired_ratio(r, rebrac)
+            lines.append(f"| {algo} b{b}: updates/s / ReBRAC's | {med:.2f} | {lo:.2f}-{hi:.2f} |")
         if r["adversary"]:
             med, lo, hi = paired_ratio(by_label[f"raorl {algo} b{b}"], r)
             lines.append(f"| {algo} b{b}: time with adversary / without | {med:.2f} | {lo:.2f}-{hi:.2f} |")

@@ -71,6 +71,23 @@ def test_vmapped_seeds_count_as_seed_updates_and_get_a_ratio_row(throughput: Mod
     assert targets == []
 
 
+def test_rorl_contenders_are_named_by_ensemble_size_and_set_against_rebrac(throughput: ModuleType) -> None:
+    ds = throughput.synthetic_dataset(throughput.synthetic_arrays(500))
+    rebrac = throughput.raorl_contender(ds, "rebrac", batch_size=8, adversary=False, updates=2, count_flops=False)
+    rorl = throughput.raorl_contender(ds, "rorl", batch_size=8, adversary=False, updates=2, count_flops=False,
+                                      num_critics=2)
+    assert rorl.label == "raorl rorl-2 b8" and rorl.network.endswith("x2 critics") and rorl.period == 1
+    results = [m.summary() for m in throughput.measure([rebrac, rorl], repeats=2)]
+    setting = {"info": {"xla_flags": "", "loadavg_start": (0.0,), "loadavg_end": (0.0,)},
+               "results": [{"label": "xla matmul 1024x256x256", "library": "xla", "gflops": 1.0, "flops": 1.0, "work": 1,
+                            "wall_s": [1.0], "rate": 1.0, "compile_s": 0.0, "cores_busy": 1.0, "network": "-",
+                            "period": 1, "seeds": 1, "batch_size": 1024, "algo": "matmul", "adversary": False},
+                           *results]}
+    text, _ = throughput.report(setting, "1")
+    (row,) = [line for line in text.splitlines() if "ReBRAC's" in line]
+    assert row.startswith("| rorl-2 b8: updates/s / ReBRAC's |")
+
+
 def test_quick_config_shrinks_the_run_and_bad_sizes_are_rejected(throughput: ModuleType) -> None:
     quick = throughput.BenchConfig(quick=True).effective()
     assert (quick.repeats, quick.updates, quick.batch_sizes, quick.threads) == (2, 6, (256,), ("all",))
@@ -83,22 +100,27 @@ def test_quick_config_shrinks_the_run_and_bad_sizes_are_rejected(throughput: Mod
 def test_paper_budget_script_runs_end_to_end_on_a_tiny_budget(hopper_hdf5: Path, tmp_path: Path) -> None:
     """benchmarks/paper_budget.sh (the paper's budget, meant for a GPU) with its budget shrunk by STEPS and
     EVAL_EVERY and RAORL_ALLOW_CPU=1: both trials (RAORL and ReBRAC, 4 vmapped seeds) finish and the report
-    is written; a rerun skips them."""
+    is written; a rerun skips them. RORL=1 adds RORL-2 and RORL-10 at 3 x STEPS updates of batch 256."""
     script = SCRIPT.parent / "paper_budget.sh"
     out = tmp_path / "pb"
-    env = {**os.environ, "STEPS": "10", "EVAL_EVERY": "10", "RAORL_ALLOW_CPU": "1", "PYTHON": sys.executable}
+    env = {**os.environ, "STEPS": "10", "EVAL_EVERY": "10", "RAORL_ALLOW_CPU": "1", "PYTHON": sys.executable,
+           "RORL": "1"}
     run = subprocess.run(["bash", str(script), str(hopper_hdf5), str(out)], env=env, capture_output=True, text=True,
                          timeout=900)
     assert run.returncode == 0, run.stderr[-2000:]
     dones = sorted((out / "trials").glob("*/DONE"))
-    assert [d.parent.name.split("__")[2] for d in dones] == ["base", "raorl"]
+    assert [d.parent.name.split("__")[1:3] for d in dones] == [["rebrac", "base"], ["rebrac", "raorl"],
+                                                                 ["rorl", "base"], ["rorl", "base"]]
     for done in dones:
         marker = json.loads(done.read_text())
-        assert marker["step"] == 10 and marker["seeds"] == [0, 1, 2, 3] and marker["train"]["batch_size"] == 1024
+        rorl = marker["train"]["algo"] == "rorl"
+        assert marker["step"] == (30 if rorl else 10) and marker["seeds"] == [0, 1, 2, 3]
+        assert marker["train"]["batch_size"] == (256 if rorl else 1024)
+    assert sorted(d.parent.name.split("__")[3] for d in dones if "__rorl__" in str(d)) == ["n10", "n2"]
     assert (out / "report" / "report.md").is_file()
     again = subprocess.run(["bash", str(script), str(hopper_hdf5), str(out)], env=env, capture_output=True, text=True,
                            timeout=900)
-    assert again.returncode == 0 and "2/2 trials done" in again.stdout
+    assert again.returncode == 0 and "4/4 trials done" in again.stdout
     # without a GPU and without RAORL_ALLOW_CPU the script refuses, naming the way out
     del env["RAORL_ALLOW_CPU"]
     refused = subprocess.run(["bash", str(script), str(hopper_hdf5), str(tmp_path / "no")], env=env,

@@ -383,6 +383,17 @@ def test_no_progress_section_without_a_sweep_spec(results: Path) -> None:
     assert "## Progress" not in (results / "report" / "report.md").read_text()
 
 
+def test_rorl_beside_raorl_in_table_2_right(results: Path) -> None:
+    rorl = write_run(results, "me__rorl__base__n2", ME, "rorl", False, [60.0, 62.0], overrides=("num_critics=2",))
+    write_attack(rorl, {0.0: [60.0, 62.0], 0.05: [40.0, 42.0], 0.1: [30.0, 30.0]})
+    make_report(results)
+    text = (results / "report" / "report.md").read_text()
+    heading = f"## Robustness: {ME}, min_q (first order)"
+    # RORL-n as the paper names it, with the paper's RORL-2 column beside RAORL's
+    assert header_of(text, heading) == ["eps", "RAORL", "ReBRAC", "RORL-2", "RAORL (paper)", "RORL-2 (paper)"]
+    assert row_of(text, "0.05", heading) == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "41.0 ± 1.0", "61.2", "33.2"]
+
+
 def test_a_bad_paper_results_file_names_the_field() -> None:
     from raorl.report.paper import parse_results
 
@@ -390,7 +401,9 @@ def test_a_bad_paper_results_file_names_the_field() -> None:
             "attack": {"dataset": ["hopper", "medium-expert"], "RAORL": {0.05: 61.2}}}
     parsed = parse_results(good, "results.yaml")
     assert parsed.table1[("hopper", "medium")] == {"RAORL": (102.3, 0.4), "ReBRAC": (102.0, None)}
-    assert parsed.attack_raorl == {0.05: 61.2}
+    assert parsed.attack_raorl == {0.05: 61.2} and parsed.attack_others == {}
+    assert parse_results({**good, "attack": {**good["attack"], "RORL": {2: {0.1: 29.1}}}}, "r").attack_columns() == {
+        "RAORL": {0.05: 61.2}, "RORL-2": {0.1: 29.1}}
     bad = {**good, "table1": {"hopper": {"medium": {"RAORL": [1.0, 2.0, 3.0]}}}}
     with pytest.raises(ValueError, match=r"results\.yaml: field table1\.hopper\.medium\.RAORL: .*at most 2"):
         parse_results(bad, "results.yaml")

@@ -33,6 +33,12 @@ class PaperResults:
     """The dataset of the paper's attack table."""
     attack_raorl: dict[float, float]
     """Attack radius (x state std) -> RAORL's score under the critic-guided attack."""
+    attack_others: dict[str, dict[float, float]]
+    """Method label (RORL-10, RORL-2) -> attack radius -> its score in the same table."""
+
+    def attack_columns(self) -> dict[str, dict[float, float]]:
+        """Every method of the paper's attack table: label -> radius -> score."""
+        return {"RAORL": self.attack_raorl, **self.attack_others}
 
 
 CellData = Annotated[tuple[float, ...], MinLen(1), MaxLen(2)]
@@ -49,6 +55,8 @@ class _AttackData:
     """[family, level] of the paper's attack table."""
     RAORL: dict[float, float]
     """Attack radius -> RAORL's score."""
+    RORL: dict[int, dict[float, float]] | None = None
+    """Ensemble size n -> attack radius -> RORL-n's score (the paper's baseline columns)."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +79,8 @@ def parse_results(data: Any, source: str) -> PaperResults:
     """The tables of a parsed results file (:func:`raorl.validation.parse`: errors name ``source`` and the field)."""
     f = parse(_ResultsFile, data, source)
     return PaperResults(table1=_table(f.table1), iql_ablation=_table(f.iql_ablation),
-                        attack_dataset=f.attack.dataset, attack_raorl=dict(f.attack.RAORL))
+                        attack_dataset=f.attack.dataset, attack_raorl=dict(f.attack.RAORL),
+                        attack_others={f"RORL-{n}": dict(v) for n, v in (f.attack.RORL or {}).items()})
 
 
 @functools.cache

@@ -222,29 +222,29 @@ def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, 
     episodes = {}
     for run, rec in pairs:
         episodes.setdefault((run.dataset, rec.condition.label), set()).add(rec.episodes)
-    attack_paper = paper_results().attack_raorl
+    attack_paper = paper_results().attack_columns()
     ordered = sorted(robustness_curves(pairs).items(), key=lambda kv: (dataset_order(kv[0][0]), kv[0][1]))
     for (dataset, label), curves in ordered:
         is_attack = label.split()[0] in ATTACK_NAMES
         if attacks_only and not is_attack:
             continue
         methods = sorted(curves, key=method_order)
-        paper_col = label.startswith("min_q") and task_of(dataset) == paper_results().attack_dataset and any(
-            m.base_label == "RAORL" for m in methods)
+        # the paper's column of each method here that its attack table has (RAORL, RORL-10, RORL-2)
+        paper_cols = [] if not (label.startswith("min_q") and task_of(dataset) == paper_results().attack_dataset) else [
+            name for name in attack_paper if any(m.base_label == name for m in methods)]
         header = ["eps" if is_attack else "ratio"]
-        header += [m.label() for m in methods] + (["RAORL (paper)"] if paper_col else [])
+        header += [m.label() for m in methods] + [f"{name} (paper)" for name in paper_cols]
         xs = sorted({x for c in curves.values() for x in c.points})
         rows = []
         for x in xs:
             row = [f"{x:g}", *(fmt(c.mean(x), c.std(x)) if x in c.points else DASH for c in map(curves.get, methods))]
-            if paper_col:
-                row.append(fmt(attack_paper[x], None) if x in attack_paper else DASH)
+            row += [fmt(attack_paper[name][x], None) if x in attack_paper[name] else DASH for name in paper_cols]
             rows.append(row)
         if not is_attack and 1.0 in xs and len(xs) > 1:
             # one number per method for the whole changed-dynamics sweep (the paper's Figure 2 reads this way)
-            rows.append([OFF_NOMINAL, *map(_off_nominal, map(curves.get, methods)), *([DASH] if paper_col else [])])
+            rows.append([OFF_NOMINAL, *map(_off_nominal, map(curves.get, methods)), *([DASH] * len(paper_cols))])
         if len(xs) > 1:
-            rows.append([AREA, *map(_area, map(curves.get, methods)), *([DASH] if paper_col else [])])
+            rows.append([AREA, *map(_area, map(curves.get, methods)), *([DASH] * len(paper_cols))])
         cells = [(m, _evaluated(scores[(dataset, m)], curves[m])) for m in methods if (dataset, m) in scores]
         eps_note = f"episodes per point and seed: {', '.join(str(e) for e in sorted(episodes[(dataset, label)]))}"
         out += [f"## Robustness: {dataset}, {label}", "", f"{budget_line(cells) if cells else ''} Normalised score, "

@@ -77,6 +77,7 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                                 spec.train, dataset=_dataset_ref(dataset), algo=algo, adversary=adversary,
                                 alpha=alpha, eps=eps, eps_unit=unit, seeds=n, seed=first, set=spec.train.set + grid.set,
                                 steps=grid.steps or spec.train.steps,
+                                batch_size=grid.batch_size or spec.train.batch_size,
                                 save_critic=spec.save_critics == "all" or attacked)
                             trials[name] = Trial(name, cfg, robust)
     return list(trials.values())

@@ -64,6 +64,8 @@ class GridSpec:
     """Algorithm overrides key=value for this grid, after the sweep's own `set`."""
     steps: AtLeastOne | None = None
     """This grid's budget in updates per seed; null = the spec's `steps`."""
+    batch_size: AtLeastOne | None = None
+    """This grid's minibatch size; null = the spec's `batch_size` (e.g. RORL's 256 beside ReBRAC's 1024)."""
     tag: Annotated[str, pydantic.StringConstraints(pattern=r"^[A-Za-z0-9._-]*$")] = ""
     """Suffix of this grid's trial names (letters, digits, '.', '_', '-'); needed when two grids would
     otherwise give the same names."""

@@ -53,9 +53,13 @@ iql_ablation:
   walker2d:
     medium-expert: {IQL: [91.5], IQL+RA: [112.4, 0.6]}
 
-# Table 2 (right, Section 5.3): RAORL's score on one dataset under the critic-guided attack of
-# radius eps, 4 seeds. Our copy lists a second "0.05" row (52.1) between 0.05 and 0.075, an
-# extraction artefact; it is left out.
+# Table 2 (right, Section 5.3): RAORL's, RORL-10's and RORL-2's scores on one dataset under the
+# critic-guided attack of radius eps, 4 seeds. Our copy lists a second "0.05" row (52.1, 52.5, 33.2)
+# between 0.05 and 0.075, an extraction artefact; it is left out.
 attack:
   dataset: [hopper, medium-expert]
   RAORL: {0.025: 72.1, 0.05: 61.2, 0.075: 53.1, 0.1: 41.7}
+  # RORL (Yang et al. 2022) with n critics, the same table's baseline columns
+  RORL:
+    10: {0.025: 75.8, 0.05: 65.0, 0.075: 53.5, 0.1: 44.3}
+    2: {0.025: 48.1, 0.05: 33.2, 0.075: 32.6, 0.1: 29.1}
