@@ -100,13 +100,38 @@ def test_quick_config_shrinks_the_run_and_bad_sizes_are_rejected(throughput: Mod
 def test_paper_budget_script_runs_end_to_end_on_a_tiny_budget(hopper_hdf5: Path, tmp_path: Path) -> None:
     """benchmarks/paper_budget.sh (the paper's budget, meant for a GPU) with its budget shrunk by STEPS and
     EVAL_EVERY and RAORL_ALLOW_CPU=1: both trials (RAORL and ReBRAC, 4 vmapped seeds) finish and the report
-    is written; a rerun skips them. RORL=1 adds RORL-2 and RORL-10 at 3 x STEPS updates of batch 256."""
+    is written; a rerun skips them."""
+    script = SCRIPT.parent / "paper_budget.sh"
+    out = tmp_path / "pb"
+    env = {**os.environ, "STEPS": "10", "EVAL_EVERY": "10", "RAORL_ALLOW_CPU": "1", "PYTHON": sys.executable}
+    run = subprocess.run(["bash", str(script), str(hopper_hdf5), str(out)], env=env, capture_output=True, text=True,
+                         timeout=900)
+    assert run.returncode == 0, run.stderr[-2000:]
+    dones = sorted((out / "trials").glob("*/DONE"))
+    assert [d.parent.name.split("__")[2] for d in dones] == ["base", "raorl"]
+    for done in dones:
+        marker = json.loads(done.read_text())
+        assert marker["step"] == 10 and marker["seeds"] == [0, 1, 2, 3] and marker["train"]["batch_size"] == 1024
+    assert (out / "report" / "report.md").is_file()
+    again = subprocess.run(["bash", str(script), str(hopper_hdf5), str(out)], env=env, capture_output=True, text=True,
+                           timeout=900)
+    assert again.returncode == 0 and "2/2 trials done" in again.stdout
+    # without a GPU and without RAORL_ALLOW_CPU the script refuses, naming the way out
+    del env["RAORL_ALLOW_CPU"]
+    refused = subprocess.run(["bash", str(script), str(hopper_hdf5), str(tmp_path / "no")], env=env,
+                             capture_output=True, text=True, timeout=300)
+    assert refused.returncode == 1 and "RAORL_ALLOW_CPU=1" in refused.stderr
+
+
+@pytest.mark.slow  # RORL-10 at its published size: 7.5 min here (one core shared with a training run)
+def test_paper_budget_script_runs_rorl_on_a_tiny_budget(hopper_hdf5: Path, tmp_path: Path) -> None:
+    """RORL=1 adds RORL-2 and RORL-10 (4 vmapped seeds, batch 256, RORL_STEPS updates) beside the paper's trials."""
     script = SCRIPT.parent / "paper_budget.sh"
     out = tmp_path / "pb"
     env = {**os.environ, "STEPS": "10", "EVAL_EVERY": "10", "RAORL_ALLOW_CPU": "1", "PYTHON": sys.executable,
-           "RORL": "1"}
+           "RORL": "1", "RORL_STEPS": "2"}
     run = subprocess.run(["bash", str(script), str(hopper_hdf5), str(out)], env=env, capture_output=True, text=True,
-                         timeout=900)
+                         timeout=1800)
     assert run.returncode == 0, run.stderr[-2000:]
     dones = sorted((out / "trials").glob("*/DONE"))
     assert [d.parent.name.split("__")[1:3] for d in dones] == [["rebrac", "base"], ["rebrac", "raorl"],
@@ -114,15 +139,9 @@ def test_paper_budget_script_runs_end_to_end_on_a_tiny_budget(hopper_hdf5: Path,
     for done in dones:
         marker = json.loads(done.read_text())
         rorl = marker["train"]["algo"] == "rorl"
-        assert marker["step"] == (30 if rorl else 10) and marker["seeds"] == [0, 1, 2, 3]
+        assert marker["step"] == (2 if rorl else 10) and marker["seeds"] == [0, 1, 2, 3]
         assert marker["train"]["batch_size"] == (256 if rorl else 1024)
+        if rorl:
+            assert marker["train"]["adversary"] is False
     assert sorted(d.parent.name.split("__")[3] for d in dones if "__rorl__" in str(d)) == ["n10", "n2"]
     assert (out / "report" / "report.md").is_file()
-    again = subprocess.run(["bash", str(script), str(hopper_hdf5), str(out)], env=env, capture_output=True, text=True,
-                           timeout=900)
-    assert again.returncode == 0 and "4/4 trials done" in again.stdout
-    # without a GPU and without RAORL_ALLOW_CPU the script refuses, naming the way out
-    del env["RAORL_ALLOW_CPU"]
-    refused = subprocess.run(["bash", str(script), str(hopper_hdf5), str(tmp_path / "no")], env=env,
-                             capture_output=True, text=True, timeout=300)
-    assert refused.returncode == 1 and "RAORL_ALLOW_CPU=1" in refused.stderr

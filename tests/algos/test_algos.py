@@ -27,9 +27,14 @@ TD3_FAMILY = ("rebrac", "td3bc")
 # execution makes bit-for-bit comparisons meaningful. test_jit_and_vmap_over_seeds covers jit.
 
 
+SMALL_ENSEMBLE = {"sac_n": {"num_critics": 3}, "rorl": {"num_critics": 3, "num_samples": 4}}
+"""SAC-N's and RORL's published 10 critics and 20 samples, cut for speed (still an ensemble with a std)."""
+
+
 def tiny_config(algo: str, **overrides: Any) -> Any:
     """A hopper-medium config with tiny networks."""
-    return get_config(algo, "hopper-medium-v2", hidden_dims=(8,), batch_size=BATCH, total_steps=100, **overrides)
+    return get_config(algo, "hopper-medium-v2", hidden_dims=(8,), batch_size=BATCH, total_steps=100,
+                      **{**SMALL_ENSEMBLE.get(algo, {}), **overrides})
 
 
 def base_config(algo: str) -> Any:

@@ -37,12 +37,12 @@ def test_q_smoothing_pairing() -> None:
 
 
 def rorl_config(**overrides):
-    return tiny_config("rorl", adversary=False, num_samples=4, **overrides)
+    return tiny_config("rorl", adversary=False, **overrides)
 
 
 def test_rorl_without_its_terms_is_sac_n_bit_for_bit() -> None:
     off = rorl_config(policy_smooth_reg=0.0, q_smooth_reg=0.0, q_ood_reg=0.0)
-    base = tiny_config("sac_n", adversary=False)
+    base = tiny_config("sac_n", adversary=False, num_critics=off.num_critics)
     assert {f.name: getattr(off, f.name) for f in dataclasses.fields(base)} == dataclasses.asdict(base) | {
         "adversary": off.adversary}
     state, batches = fresh_state("sac_n", base), random_batches(2)

@@ -192,6 +192,29 @@ def test_committed_spec_file_gives_the_shipped_trials() -> None:
     assert [(t.name, t.train, t.robustness) for t in old] == [(t.name, t.train, t.robustness) for t in shipped]
 
 
+def test_rorl_cpu_spec_trains_rorl_2_as_published() -> None:
+    trials = expand_grid(load_sweep_spec("rorl_cpu"))
+    assert [t.name for t in trials] == [f"hopper-medium-expert-v0__rorl__base__n2__s{k}" for k in range(3)]
+    for t in trials:
+        assert (t.train.algo, t.train.adversary, t.train.set, t.train.steps, t.train.batch_size, t.train.profile) == (
+            "rorl", False, ("num_critics=2",), 10_000, 256, "d4rl-1m")
+        (sweep,) = t.robustness
+        assert sweep.attack == "min_q" and sweep.episodes == 20 and t.train.save_critic
+
+
+def test_a_grid_sets_its_own_batch_size(tmp_path: Path) -> None:
+    spec_file = tmp_path / "b.yaml"
+    spec_file.write_text(textwrap.dedent("""
+        name: b
+        steps: 10
+        batch_size: 1024
+        grids:
+          - {datasets: [raorl/hopper/medium-v0], algorithms: [rebrac]}
+          - {datasets: [raorl/hopper/medium-v0], algorithms: [rorl], adversary: [false], batch_size: 256}
+    """))
+    assert [t.train.batch_size for t in expand_grid(load_sweep_spec(spec_file))] == [1024, 256]
+
+
 def test_duplicate_trials_need_tags(tmp_path: Path) -> None:
     body = """
         name: dup
