@@ -30,7 +30,7 @@ def test_lists_become_tuples_and_numbers_are_converted_only_losslessly() -> None
     ({"alpha": math.nan}, "field alpha: Input should be a finite number (got nan)"),
     ({"eps": 1.5}, "field eps: Input should be less than or equal to 1 (got 1.5)"),
     ({"steps": 0}, "field steps: Input should be greater than or equal to 1 (got 0)"),
-    ({"algo": "cql"}, "field algo: Input should be 'rebrac', 'td3bc' or 'iql' (got 'cql')"),
+    ({"algo": "cql"}, "field algo: Input should be 'rebrac', 'td3bc', 'iql', 'sac_n' or 'rorl' (got 'cql')"),
     ({"stesp": 5}, "field stesp: unknown field; known: adversary, algo, alpha, batch_size, dataset, eps,"),
 ])
 def test_errors_are_one_line_naming_the_file_and_the_field(data: dict[str, Any], message: str) -> None:
