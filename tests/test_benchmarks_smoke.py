@@ -73,19 +73,26 @@ def test_vmapped_seeds_count_as_seed_updates_and_get_a_ratio_row(throughput: Mod
 
 def test_rorl_contenders_are_named_by_ensemble_size_and_set_against_rebrac(throughput: ModuleType) -> None:
     ds = throughput.synthetic_dataset(throughput.synthetic_arrays(500))
-    rebrac = throughput.raorl_contender(ds, "rebrac", batch_size=8, adversary=False, updates=2, count_flops=False)
     rorl = throughput.raorl_contender(ds, "rorl", batch_size=8, adversary=False, updates=2, count_flops=False,
                                       num_critics=2)
-    assert rorl.label == "raorl rorl-2 b8" and rorl.network.endswith("x2 critics") and rorl.period == 1
-    results = [m.summary() for m in throughput.measure([rebrac, rorl], repeats=2)]
+    assert (rorl.label, rorl.algo, rorl.period) == ("raorl rorl-2 b8", "rorl-2", 1)
+    assert rorl.network.endswith("x2 critics")
+
+    def row(label: str, algo: str, walls: list[float]) -> dict:
+        # measured rows as Measurement.summary() writes them (not timed here: the report's arithmetic is checked)
+        return {"label": label, "library": "raorl", "algo": algo, "batch_size": 8, "adversary": False, "seeds": 1,
+                "network": "-", "work": 2, "flops": None, "period": 1, "wall_s": walls, "cpu_s": walls,
+                "batch_s": [], "rate": 2 / walls[0], "compile_s": 0.0, "cores_busy": 1.0}
+
     setting = {"info": {"xla_flags": "", "loadavg_start": (0.0,), "loadavg_end": (0.0,)},
                "results": [{"label": "xla matmul 1024x256x256", "library": "xla", "gflops": 1.0, "flops": 1.0, "work": 1,
                             "wall_s": [1.0], "rate": 1.0, "compile_s": 0.0, "cores_busy": 1.0, "network": "-",
                             "period": 1, "seeds": 1, "batch_size": 1024, "algo": "matmul", "adversary": False},
-                           *results]}
+                           row("raorl rebrac b8", "rebrac", [0.1, 0.1]), row("raorl rorl-2 b8", "rorl-2", [2.0, 4.0])]}
     text, _ = throughput.report(setting, "1")
-    (row,) = [line for line in text.splitlines() if "ReBRAC's" in line]
-    assert row.startswith("| rorl-2 b8: updates/s / ReBRAC's |")
+    (line,) = [ln for ln in text.splitlines() if "ReBRAC's" in ln]
+    # per-round ratios (2/2.0)/(2/0.1) = 0.05 and (2/4.0)/(2/0.1) = 0.025: median 0.0375
+    assert line == "| rorl-2 b8: updates/s / ReBRAC's | 0.04 | 0.03-0.05 |"
 
 
 def test_quick_config_shrinks_the_run_and_bad_sizes_are_rejected(throughput: ModuleType) -> None:
