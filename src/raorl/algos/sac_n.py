@@ -179,8 +179,8 @@ def soft_target(
         next_v = adversary.relax(clean_v, value_fn(adv_obs)[0], adv_cfg.alpha)
     else:
         clean_v = next_v = soft_value(batch.next_observations, a_next, logp_next)
-    target = batch.rewards + cfg.gamma * (1.0 - batch.dones) * next_v
-    return jax.lax.stop_gradient(target), clean_v, next_v
+    # not differentiated: losses.ensemble_mse holds the target, as for the other bases
+    return batch.rewards + cfg.gamma * (1.0 - batch.dones) * next_v, clean_v, next_v
 
 
 def sac_update(
