@@ -44,6 +44,7 @@ import numpy as np
 
 from raorl import algos, train
 from raorl.data import TransitionDataset
+from raorl.machine import SINGLE_THREAD_XLA_FLAGS
 from raorl.validation import RULES, AtLeastOne, NonEmpty, check_fields
 
 OBS_DIM, ACT_DIM = 11, 3
@@ -56,9 +57,6 @@ ROOFLINE_SHAPE = (1024, 256, 256)
 """(M, K, N) of the fp32 reference matmul: a batch-1024 pass through one 256-wide hidden layer."""
 ROOFLINE_MATMULS = 200
 """Chained matmuls per timed roofline run."""
-XLA_SINGLE_THREAD = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
-"""XLA_FLAGS that keep XLA's CPU backend on one thread."""
-
 Threads = Literal["all", "1"]
 ENSEMBLE_ALGOS = ("sac_n", "rorl")
 """Algorithms measured at each critic ensemble size of --ensembles."""
@@ -406,7 +404,7 @@ def worker(cfg: BenchConfig, threads: Threads, log: Callable[[str], None]) -> di
 def thread_env(threads: Threads) -> dict[str, str]:
     env = dict(os.environ, JAX_PLATFORMS="cpu")
     if threads == "1":
-        env["XLA_FLAGS"] = f"{env.get('XLA_FLAGS', '')} {XLA_SINGLE_THREAD}".strip()
+        env["XLA_FLAGS"] = f"{env.get('XLA_FLAGS', '')} {SINGLE_THREAD_XLA_FLAGS}".strip()
         env["OMP_NUM_THREADS"] = env["MKL_NUM_THREADS"] = "1"
     return env
 

@@ -58,7 +58,7 @@ def test_readme_python_example_runs(hopper_hdf5: Path, tmp_path: Path, monkeypat
     """README's From Python block, on the tiny test dataset and a few updates instead of the quick start's."""
     readme = (ROOT / "README.md").read_text()
     code = readme[readme.index("## From Python"):].split("```python\n", 1)[1].split("```", 1)[0]
-    small = code.replace('dataset="raorl/hopper/medium-small-v0", steps=20_000',
+    small = code.replace('dataset="raorl/hopper/medium-small-v0", steps=15_000',
                          f'dataset="{hopper_hdf5}", steps=20, eval_every=20, eval_episodes=1, batch_size=32')
     assert small != code, "README's example no longer trains the quick start's dataset"
     monkeypatch.chdir(tmp_path)  # the run directory goes under runs/ of the working directory

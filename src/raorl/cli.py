@@ -13,6 +13,7 @@ second; each command imports the library it runs (JAX, Gymnasium, matplotlib) on
 from __future__ import annotations
 
 import dataclasses
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -28,6 +29,7 @@ from raorl.commands.runs import EvalArgs, ExportArgs, UpgradeArgs
 from raorl.commands.sweep import SweepArgs
 from raorl.commands.train import TrainConfig
 from raorl.commands.tuning import TuningArgs
+from raorl.machine import single_thread_xla
 
 
 def _cmd_train(args: TrainConfig) -> None:
@@ -253,5 +255,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
+def entry() -> int:
+    """The ``raorl`` command: :func:`main` with XLA's CPU backend on one thread unless XLA_FLAGS sets its threading
+    (:func:`raorl.machine.single_thread_xla`; XLA reads the variable when JAX first computes, after these imports).
+    Kept out of :func:`main` so that calling it from Python leaves the caller's environment alone."""
+    os.environ["XLA_FLAGS"] = single_thread_xla(os.environ.get("XLA_FLAGS", ""))
+    return main()
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(entry())

@@ -12,6 +12,12 @@ from pathlib import Path
 
 CPUINFO = Path("/proc/cpuinfo")
 
+SINGLE_THREAD_XLA_FLAGS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
+"""XLA flags that keep XLA's CPU backend on one compute thread."""
+
+XLA_THREAD_FLAGS: tuple[str, ...] = ("xla_cpu_multi_thread_eigen", "intra_op_parallelism_threads")
+"""The XLA flags that set its CPU threading; a user's XLA_FLAGS naming one of them is left as it is."""
+
 VECTOR_ISAS: tuple[str, ...] = ("avx512f", "avx2", "avx", "sse4_2")
 """x86 vector extensions from widest to narrowest; the first one a CPU has names its vector width."""
 
@@ -51,3 +57,16 @@ def cpu_identity(cpuinfo: Path = CPUINFO) -> str:
     numbers = " ".join(f"{k} {fields.get(f, '?')}" for k, f in (("family", "cpu family"), ("model", "model"),
                                                                   ("stepping", "stepping")))
     return f"{cpu_model(cpuinfo)} | {numbers} | {platform.machine() or '?'} {isa}"
+
+
+def single_thread_xla(flags: str) -> str:
+    """``flags`` (an XLA_FLAGS value) with XLA's CPU backend on one compute thread, unless it sets the threading.
+
+    Why one thread: raorl's networks are small (256-wide layers, batch 256), so splitting each op across threads
+    costs more synchronisation than it saves, and the vCPUs of small cloud machines are often SMT siblings
+    (docs/performance.md, "Threads" gives the measured rates). ``raorl`` applies this to its own process at start;
+    set XLA_FLAGS with either of :data:`XLA_THREAD_FLAGS` to choose otherwise.
+    """
+    if any(name in flags for name in XLA_THREAD_FLAGS):
+        return flags
+    return f"{flags} {SINGLE_THREAD_XLA_FLAGS}".strip()

@@ -71,7 +71,7 @@ class TrainConfig:
     eps_unit: RadiusUnit | None = None
     """What --eps is a fraction of, per state dimension: state_change = the dataset's mean |s'-s| (the paper's
     unit and the default), state_std = the dataset's state std (the unit raorl robustness attacks in)."""
-    steps: AtLeastOne = 20_000
+    steps: AtLeastOne = 15_000
     """Gradient updates per seed (the paper uses 1_000_000; the default is the quick start)."""
     seeds: AtLeastOne = 1
     """Number of seeds trained together in one vmapped process."""

@@ -25,7 +25,8 @@ On Ray every trial takes one CPU and its worker process is started with XLA pinn
 (:data:`SINGLE_THREAD_XLA_FLAGS` through Ray's ``runtime_env``, so it is in the environment before
 JAX is imported there): two single-threaded trials on two cores do more work than one trial using
 both. ``backend="local"`` runs the trials one after another in this process (no Ray; XLA keeps
-the threading of this process).
+the threading of this process: one thread when started by the ``raorl`` command, see
+:func:`raorl.machine.single_thread_xla`).
 
 The modules, one step each: :mod:`~raorl.sweep.spec` (the YAML), :mod:`~raorl.sweep.grid` (its
 trials), :mod:`~raorl.sweep.status` (a trial's directory),

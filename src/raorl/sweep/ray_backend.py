@@ -7,12 +7,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from raorl.machine import SINGLE_THREAD_XLA_FLAGS
 from raorl.sweep.grid import Trial
 from raorl.sweep.status import ERROR_FILE
 from raorl.sweep.trial import Log, first_line, run_trial
-
-SINGLE_THREAD_XLA_FLAGS = "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"
-"""XLA flags of every Ray trial process: one compute thread, so one trial per core."""
 
 PASSED_ENV_VARS = ("MINARI_DATASETS_PATH", "D4RL_DATASET_DIR", "RAORL_CACHE_DIR", "JAX_PLATFORMS", "MUJOCO_GL")
 """Driver environment variables forwarded to Ray workers (where datasets live, which backend)."""

@@ -17,7 +17,8 @@ profiles:
       medium: {actor_bc: 0.3}
       medium-expert: {actor_bc: 0.3}
       medium-replay: {actor_bc: 0.3}
-      # the quick start (`raorl train` with no arguments: RAORL, 20k updates at batch 256 on
-      # raorl/hopper/medium-small-v0): of actor_bc 0.1 and 0.3 on seed 100, 0.1 ended at 20.1 and
-      # 0.3 at 34.2 (the data's mean is 28.6); README gives the reporting seeds' figures
+      # the quick start (`raorl train` with no arguments: RAORL at batch 256 on raorl/hopper/medium-small-v0,
+      # 20k updates when this was chosen, 15k since docs/quickstart.md's time rule): of actor_bc 0.1 and 0.3 on
+      # seed 100 at 20k, 0.1 ended at 20.1 and 0.3 at 34.2 (the data's mean is 28.6); README gives the
+      # reporting seeds' figures
       medium-small: {actor_bc: 0.3}
