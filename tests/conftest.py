@@ -1,13 +1,46 @@
-"""Fixtures shared across the suite: small datasets written by the tests themselves."""
+"""Fixtures shared across the suite: small datasets written by the tests themselves, and one XLA compilation cache."""
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
 import gymnasium as gym
 import h5py
+import jax
 import numpy as np
 import pytest
+
+COMPILATION_CACHE_ENV = {
+    "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "0",
+    "JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES": "0",
+}
+"""With the cache directory, what makes JAX keep every compiled program (by default only those over a second)."""
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """A persistent XLA compilation cache shared by every test and the CLI subprocesses they start, fresh per run.
+
+    Many tests compile the same small programs (an algorithm's init, a tiny train chunk) again in a new jit or a new
+    process; with the cache each compiles once per run (the suite's time is mostly compilation). A cached program is
+    the one XLA compiled for the same HLO and options on this machine, so results are the same bits. Set before any
+    test module computes with JAX, which is when JAX first looks at the cache settings.
+    """
+    cache = tempfile.mkdtemp(prefix="raorl-tests-xla-cache-")
+    config.stash[CACHE_DIR] = cache
+    os.environ.update(COMPILATION_CACHE_ENV, JAX_COMPILATION_CACHE_DIR=cache)  # inherited by subprocesses
+    jax.config.update("jax_compilation_cache_dir", cache)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    shutil.rmtree(config.stash.get(CACHE_DIR, ""), ignore_errors=True)
+
+
+CACHE_DIR = pytest.StashKey[str]()
 
 
 def write_d4rl_rollouts(path: Path, env_id: str = "Hopper-v5", steps: int = 1500, seed: int = 0,
