@@ -44,7 +44,7 @@ import numpy as np
 
 from raorl import algos, train
 from raorl.data import TransitionDataset
-from raorl.machine import SINGLE_THREAD_XLA_FLAGS
+from raorl.machine import single_thread_xla
 from raorl.validation import RULES, AtLeastOne, NonEmpty, check_fields
 
 OBS_DIM, ACT_DIM = 11, 3
@@ -404,7 +404,7 @@ def worker(cfg: BenchConfig, threads: Threads, log: Callable[[str], None]) -> di
 def thread_env(threads: Threads) -> dict[str, str]:
     env = dict(os.environ, JAX_PLATFORMS="cpu")
     if threads == "1":
-        env["XLA_FLAGS"] = f"{env.get('XLA_FLAGS', '')} {SINGLE_THREAD_XLA_FLAGS}".strip()
+        env["XLA_FLAGS"] = single_thread_xla(env.get("XLA_FLAGS", ""), keep_threading=False)
         env["OMP_NUM_THREADS"] = env["MKL_NUM_THREADS"] = "1"
     return env
 

@@ -18,6 +18,8 @@ COMPILATION_CACHE_ENV = {
     "JAX_PERSISTENT_CACHE_MIN_ENTRY_SIZE_BYTES": "0",
 }
 """With the cache directory, what makes JAX keep every compiled program (by default only those over a second)."""
+CACHE_DIR = pytest.StashKey[str]()
+"""Where this run's cache lives (removed at the end of the run)."""
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -39,8 +41,6 @@ def pytest_configure(config: pytest.Config) -> None:
 def pytest_unconfigure(config: pytest.Config) -> None:
     shutil.rmtree(config.stash.get(CACHE_DIR, ""), ignore_errors=True)
 
-
-CACHE_DIR = pytest.StashKey[str]()
 
 
 def write_d4rl_rollouts(path: Path, env_id: str = "Hopper-v5", steps: int = 1500, seed: int = 0,

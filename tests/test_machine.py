@@ -59,3 +59,9 @@ def test_the_raorl_command_runs_xla_on_one_thread_and_python_callers_keep_their_
     assert os.environ["XLA_FLAGS"] == "--xla_dump_to=/tmp/x"
     assert cli.entry() == 0
     assert os.environ["XLA_FLAGS"] == f"--xla_dump_to=/tmp/x {machine.SINGLE_THREAD_XLA_FLAGS}"
+
+
+def test_single_thread_xla_can_override_a_users_thread_setting() -> None:
+    # Ray trials and the benchmark's one-thread setting: the one-thread flags go last, so they win
+    assert machine.single_thread_xla("--xla_cpu_multi_thread_eigen=true", keep_threading=False) == (
+        f"--xla_cpu_multi_thread_eigen=true {machine.SINGLE_THREAD_XLA_FLAGS}")

@@ -59,14 +59,16 @@ def cpu_identity(cpuinfo: Path = CPUINFO) -> str:
     return f"{cpu_model(cpuinfo)} | {numbers} | {platform.machine() or '?'} {isa}"
 
 
-def single_thread_xla(flags: str) -> str:
-    """``flags`` (an XLA_FLAGS value) with XLA's CPU backend on one compute thread, unless it sets the threading.
+def single_thread_xla(flags: str, keep_threading: bool = True) -> str:
+    """``flags`` (an XLA_FLAGS value) with XLA's CPU backend on one compute thread; with ``keep_threading`` a value
+    that already sets the threading (:data:`XLA_THREAD_FLAGS`) is left as it is, otherwise the one-thread flags
+    go last and win (Ray trials, one per core, and the benchmark's one-thread setting).
 
     Why one thread: raorl's networks are small (256-wide layers, batch 256), so splitting each op across threads
     costs more synchronisation than it saves, and the vCPUs of small cloud machines are often SMT siblings
     (docs/performance.md, "Threads" gives the measured rates). ``raorl`` applies this to its own process at start;
     set XLA_FLAGS with either of :data:`XLA_THREAD_FLAGS` to choose otherwise.
     """
-    if any(name in flags for name in XLA_THREAD_FLAGS):
+    if keep_threading and any(name in flags for name in XLA_THREAD_FLAGS):
         return flags
     return f"{flags} {SINGLE_THREAD_XLA_FLAGS}".strip()

@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from raorl.machine import SINGLE_THREAD_XLA_FLAGS
+from raorl.machine import single_thread_xla
 from raorl.sweep.grid import Trial
 from raorl.sweep.status import ERROR_FILE
 from raorl.sweep.trial import Log, first_line, run_trial
@@ -25,7 +25,7 @@ def _ray_trainable(config: dict[str, Any], trials: dict[str, Trial], out_dir: st
 
 
 def _worker_env() -> dict[str, str]:
-    flags = f"{os.environ.get('XLA_FLAGS', '')} {SINGLE_THREAD_XLA_FLAGS}".strip()
+    flags = single_thread_xla(os.environ.get("XLA_FLAGS", ""), keep_threading=False)
     return {"XLA_FLAGS": flags, **{k: os.environ[k] for k in PASSED_ENV_VARS if k in os.environ}}
 
 
