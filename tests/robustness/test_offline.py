@@ -3,7 +3,9 @@ hand-computed values on a linear agent; raorl.stats.rank_agreement (Kendall's ta
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import shutil
 from pathlib import Path
 
 import jax.numpy as jnp
@@ -13,6 +15,7 @@ import pytest
 from raorl import stats
 from raorl.robustness.agents import Agent
 from raorl.robustness.offline import OFFLINE_FILE, offline_scores, sample_states
+from raorl.run_files import agent_files, load_agent, save_agent
 
 STATES = np.array([[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]], np.float32)
 
@@ -74,8 +77,10 @@ def test_cli_scores_a_trained_run(hopper_hdf5: Path, tmp_path: Path, capsys: pyt
     assert all(r["value_drop"] == 0.0 for r in rows if r["eps"] == 0.0)
     assert all(r["value_drop"] >= 0.0 and r["action_change"] > 0 for r in rows if r["eps"] > 0)
     assert "seed 1: value drop" in capsys.readouterr().out
-    actor_only = train(TrainConfig(dataset=str(hopper_hdf5), out=tmp_path / "actor", steps=4, eval_every=4,
-                                   eval_episodes=1, batch_size=16, save_critic=False, set=("hidden_dims=[16,16]",)),
-                       progress=False).run_dir
+    # the same run with its agent files rewritten as save_critic=False writes them (no second training)
+    actor_only = tmp_path / "actor"
+    shutil.copytree(run, actor_only)
+    for path in agent_files(actor_only):
+        save_agent(path, dataclasses.replace(load_agent(path), critic=None))
     assert main(["offline-robustness", str(actor_only)]) == 2
     assert f"{actor_only}: field critic" in capsys.readouterr().err
