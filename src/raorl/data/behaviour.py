@@ -36,6 +36,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 
+from raorl import losses
 from raorl.checkpoint import atomic_write_bytes, load_params, load_state, save_params, save_state
 from raorl.commands.behaviour import SACConfig
 from raorl.data.registry import BEHAVIOUR_TASKS, REF_SCORES
@@ -126,7 +127,7 @@ def sac_update_chunk(
 
         def critic_loss(p):
             q = critic.apply(p, b["obs"], b["act"])
-            return ((q - target[None]) ** 2).mean(1).sum(), q.mean()
+            return losses.ensemble_mse(q, target).sum(), q.mean()
 
         (c_loss, q_mean), c_grad = jax.value_and_grad(critic_loss, has_aux=True)(state.critic)
         c_upd, critic_opt = tx.update(c_grad, state.critic_opt)
@@ -135,16 +136,14 @@ def sac_update_chunk(
         def actor_loss(p):
             a, logp = tanh_gaussian_sample(k_pi, *actor.apply(p, b["obs"]))
             q = critic.apply(critic_params, b["obs"], a).min(0)
-            return (alpha * logp - q).mean(), logp.mean()
+            return losses.sac_actor_loss(logp, q, alpha), logp.mean()
 
         (a_loss, logp_mean), a_grad = jax.value_and_grad(actor_loss, has_aux=True)(state.actor)
         a_upd, actor_opt = tx.update(a_grad, state.actor_opt)
         actor_params = optax.apply_updates(state.actor, a_upd)
 
-        def alpha_loss(la):
-            return -(la * jax.lax.stop_gradient(logp_mean + target_entropy))
-
-        al_loss, al_grad = jax.value_and_grad(alpha_loss)(state.log_alpha)
+        # on the batch's mean log-probability, as this recipe has always stepped the temperature
+        al_loss, al_grad = jax.value_and_grad(losses.sac_alpha_loss)(state.log_alpha, logp_mean[None], target_entropy)
         al_upd, alpha_opt = tx.update(al_grad, state.alpha_opt)
         log_alpha = optax.apply_updates(state.log_alpha, al_upd)
         target_critic = optax.incremental_update(critic_params, state.target_critic, cfg.tau)
