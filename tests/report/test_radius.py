@@ -12,8 +12,8 @@ ME = "raorl/walker2d/medium-expert-v0"
 
 
 def variant(root: Path, name: str, eps: float | None, clean: list[float], attacked: list[float],
-            adversary: bool = True) -> Path:
-    run = write_run(root, name, ME, "rebrac", adversary, clean)
+            adversary: bool = True, data_level: float | None = 85.0) -> Path:
+    run = write_run(root, name, ME, "rebrac", adversary, clean, data_level=data_level)
     config = json.loads((run / "config.json").read_text())
     config["train"].update(eps=eps, eps_unit="state_std" if eps is not None else None)
     (run / "config.json").write_text(json.dumps(config))
@@ -38,10 +38,25 @@ def test_the_section_judges_each_radius_against_rebrac(tmp_path: Path) -> None:
     assert "1.00 [1.00, 1.00] held" in rows["RAORL (eps=0.1 std)"]
     assert "11.0 [" in rows["RAORL (eps=0.1 std)"]
     assert "held" not in rows["RAORL"] and "did not hold" not in rows["RAORL"]
+    # against the data's 85: ReBRAC and the paper's radius above it, the wide radius (80-82) below, so not learned
+    base_row = next(line for line in section.splitlines() if line.startswith("| ReBRAC"))
+    assert "| above the data (85.0) |" in base_row and "| above the data (85.0) |" in rows["RAORL"]
+    assert "| below the data (85.0) |" in rows["RAORL (eps=0.1 std)"]
     assert "Best radius by mean min-Q area: RAORL (eps=0.1 std)." in section
     # the wide radius has the smaller offline scores and the larger areas: tau over the 6 agents is positive
     assert "critic's value drop / |Q|: Kendall tau with the min-Q area" in section
     assert {p.name for p in written} >= {"walker2d-medium-expert-v0_trade_off.png", "walker2d-medium-expert-v0_curves.png"}
+
+
+def test_no_standing_without_a_recorded_level(tmp_path: Path) -> None:
+    root = tmp_path / "old"
+    variant(root, "base", None, [90.0, 92.0, 94.0], [50.0, 52.0, 54.0], adversary=False, data_level=None)
+    for name, eps in (("paper", None), ("wide", 0.1)):
+        variant(root, name, eps, [91.0, 92.0, 93.0], [51.0, 52.0, 53.0], data_level=None)
+    make_report(root)
+    text = (root / "report" / "report.md").read_text()
+    rows = [line for line in text[text.index("## Radius study"):].splitlines() if line.startswith("| R")]
+    assert len(rows) == 3 and all(line.split(" | ")[2] == "–" for line in rows)
 
 
 def test_no_section_without_two_radii(tmp_path: Path) -> None:

@@ -8,6 +8,9 @@ spec wrote before the runs.
   mean over the larger radii (as :mod:`raorl.report.claims` judges it), on that dataset's seeds;
 * clean cost: ReBRAC's mean clean score minus the variant's, with the 95% interval of the difference (each
   method's agents resampled independently), and P(variant > ReBRAC) on clean scores;
+* clean vs the data: the clean score's interval against the training data's level (config.json's data.level), as
+  :mod:`raorl.report.learned` judges the base: a variant below the data has not learned, so a drop it avoids under
+  the attack is one it had little room for (the spec's over-caution), and "held" says nothing good of it;
 * best radius: the variant with the highest mean min-Q area (ties: the smaller radius);
 * offline scores (``raorl offline-robustness``, where the runs have them): Kendall's tau between each agent's
   negated offline score and its min-Q area, over all agents of the dataset.
@@ -28,6 +31,7 @@ from raorl.data.spec import parse as parse_spec
 from raorl.jsonl import read_rows
 from raorl.markdown import table
 from raorl.report.claims import compare
+from raorl.report.learned import MIN_SEEDS, DataLevel, Learned, data_levels
 from raorl.report.runs import Method, Run
 from raorl.report.scores import dataset_order
 from raorl.report.tables import SeedKey, robustness_curves
@@ -91,11 +95,13 @@ def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs
         return [], []
     clean = {m: c.points.get(0.0, {}) for m, c in min_q.items()}
     methods = sorted(min_q, key=_order)
-    header = ["Method", "clean score", *(title for name, title in SWEEPS if name in sweeps),
+    level = data_levels([r for r in runs if r.dataset == dataset]).get(dataset)
+    header = ["Method", "clean score", "clean vs the data", *(title for name, title in SWEEPS if name in sweeps),
               "P(drop < ReBRAC's), min-Q", "clean cost vs ReBRAC", "P(clean > ReBRAC)"]
     rows = []
     for m in methods:
-        cells = [m.label(), _text(_estimate(clean[m]))]
+        estimate = _estimate(clean[m])
+        cells = [m.label(), _text(estimate), _standing(dataset, m, estimate, len(clean[m]), level)]
         cells += [_text(_estimate(sweeps[name][m].areas())) if m in sweeps[name] else "–"
                   for name, _ in SWEEPS if name in sweeps]
         if m == base:
@@ -129,7 +135,7 @@ def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs
                          f"{len(agents)} agents (positive: a smaller score ranks a more robust agent higher).")
     if any(len(set(s) & set(areas)) >= 3 for _, s in offline):
         lines.append("")
-    figures = [_trade_off_figure(dataset, sweeps, clean, base, out_dir)]
+    figures = [_trade_off_figure(dataset, sweeps, clean, base, level, out_dir)]
     paper = next((m for m in min_q if m.adversary and m.eps is None and m.alpha is None), None)
     shown = {m for m in (base, paper, best) if m is not None}
     records = [dataclasses.replace(rec, run=run.method.label(), run_dir=run.method.label()) for run, rec in pairs
@@ -144,13 +150,23 @@ def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs
     return lines, figures
 
 
+def _standing(dataset: str, method: Method, clean: stats.Estimate | None, seeds: int,
+              level: DataLevel | None) -> str:
+    """"above the data", "at the data's level" or "below the data" for the clean score (with the level), "–" without
+    a recorded level or with fewer than MIN_SEEDS seeds."""
+    if clean is None or level is None or seeds < MIN_SEEDS:
+        return "–"
+    return f"{Learned(dataset, method, level.level, clean, seeds).standing} ({level.level:.1f})"
+
+
 def _text(est: stats.Estimate | None) -> str:
     return "–" if est is None else est.text()
 
 
 def _trade_off_figure(dataset: str, sweeps: dict[str, Mapping[Method, Any]], clean: Mapping[Method, Any],
-                      base: Method, out_dir: Path) -> Path:
-    """x = clean score, y = each sweep's area, one point per method with 95% intervals on both; ReBRAC marked."""
+                      base: Method, level: DataLevel | None, out_dir: Path) -> Path:
+    """x = clean score, y = each sweep's area, one point per method with 95% intervals on both; ReBRAC marked, and
+    the data's level as a vertical line (points left of it have not learned)."""
     names = [(n, t) for n, t in SWEEPS if n in sweeps and n != "random"]
     fig = Figure(figsize=(4.2 * len(names), 3.8), layout="constrained")
     for ax, (name, title) in zip(np.atleast_1d(fig.subplots(1, len(names))), names):
@@ -162,6 +178,8 @@ def _trade_off_figure(dataset: str, sweeps: dict[str, Mapping[Method, Any]], cle
                         yerr=[[cy.value - cy.low], [cy.high - cy.value]], fmt="*" if m == base else "o",
                         markersize=12 if m == base else 6, color="black" if m == base else None, capsize=3,
                         label=m.label())
+        if level is not None:
+            ax.axvline(level.level, color="gray", linestyle="--", linewidth=1, label="data's level")
         ax.set_xlabel("clean score (final policy)")
         ax.set_ylabel(title)
         ax.grid(alpha=0.3)
@@ -194,6 +212,8 @@ def radius_section(pairs: Sequence[tuple[Run, Any]], runs: Sequence[Run], out_di
             "Areas: each agent's mean score along the sweep. P(drop < ReBRAC's): the probability that the "
             "variant's drop from eps 0 to its mean over the larger radii is smaller than ReBRAC's (held above 0.5, "
             "did not hold below, inconclusive when the interval contains 0.5). Clean cost: ReBRAC's mean clean "
-            "score minus the variant's. All intervals 95% bootstrap (rliable's stratified bootstrap over seeds).",
+            "score minus the variant's. Clean vs the data: the clean score's interval against the training data's own "
+            "level (in brackets); a variant below it has not learned, and its smaller drop under the attack is not "
+            "robustness. All intervals 95% bootstrap (rliable's stratified bootstrap over seeds).",
             ""]
     return head + lines, figures
