@@ -10,7 +10,8 @@ spec wrote before the runs.
   method's agents resampled independently), and P(variant > ReBRAC) on clean scores;
 * clean vs the data: the clean score's interval against the training data's level (config.json's data.level), as
   :mod:`raorl.report.learned` judges the base: a variant below the data has not learned, so a drop it avoids under
-  the attack is one it had little room for (the spec's over-caution), and "held" says nothing good of it;
+  the attack is one it had little room for (the over-caution of the paper's Sec. 4.3), and a "held" there is
+  no evidence of robustness;
 * best radius: the variant with the highest mean min-Q area (ties: the smaller radius);
 * offline scores (``raorl offline-robustness``, where the runs have them): Kendall's tau between each agent's
   negated offline score and its min-Q area, over all agents of the dataset.
@@ -213,7 +214,7 @@ def radius_section(pairs: Sequence[tuple[Run, Any]], runs: Sequence[Run], out_di
             "variant's drop from eps 0 to its mean over the larger radii is smaller than ReBRAC's (held above 0.5, "
             "did not hold below, inconclusive when the interval contains 0.5). Clean cost: ReBRAC's mean clean "
             "score minus the variant's. Clean vs the data: the clean score's interval against the training data's own "
-            "level (in brackets); a variant below it has not learned, and its smaller drop under the attack is not "
-            "robustness. All intervals 95% bootstrap (rliable's stratified bootstrap over seeds).",
+            "level (in brackets); a variant below it has not learned, and its smaller drop under the attack is no "
+            "evidence of robustness. All intervals 95% bootstrap (rliable's stratified bootstrap over seeds).",
             ""]
     return head + lines, figures
