@@ -23,6 +23,7 @@ from raorl.sweep import (
     SINGLE_THREAD_XLA_FLAGS,
     SweepArgs,
     RunBusy,
+    TrialStatus,
     expand_grid,
     format_status,
     load_sweep_spec,
@@ -286,13 +287,17 @@ def test_status_is_read_from_trial_directories(tmp_path: Path) -> None:
                                                              "robustness": []}))
     (trial_dir(out, b.name) / "checkpoint").mkdir(parents=True)
     (trial_dir(out, b.name) / "checkpoint" / "meta.json").write_text('{"step": 100}')
+    # its last evaluation logged 2 updates/s: 200 updates left are 100 s, shown as ~2 min; a cut last row is skipped
+    (trial_dir(out, b.name) / "metrics.jsonl").write_text('{"step": 100, "seed": 0, "updates_per_s": 2.0}\n{"step": 2')
     (trial_dir(out, c.name)).mkdir(parents=True)
     (trial_dir(out, c.name) / "ERROR").write_text("Traceback ...")
     status = sweep_status([a, b, c, d], out)
     assert [(s.state, s.step) for s in status] == [("done", 300), ("partial", 100), ("failed", 0), ("pending", 0)]
     assert format_status(status) == ["1/4 trials done, 1 partial, 1 failed, 1 pending",
-                                     f"  partial    {b.name} (step 100/300)", f"  failed     {c.name} (step 0/300)",
+                                     f"  partial    {b.name} (step 100/300, 2.0 updates/s at its last evaluation: "
+                                     f"~2 min of updates left)", f"  failed     {c.name} (step 0/300)",
                                      f"  pending    {d.name}"]
+    assert TrialStatus(b.name, "partial", 0, 300_000, 50.0).left_text().endswith(": ~1.7 h of updates left")
     (trial_dir(out, a.name) / "DONE").write_text("{not json")
     with pytest.raises(ValueError, match=r"a__iql__base__s0/DONE: not JSON"):
         sweep_status([a], out)

@@ -24,6 +24,7 @@ class SweepArgs:
     backend: Literal["ray", "local"] = "ray"
     """ray: Ray Tune, one CPU per trial; local: one trial after another in this process (no Ray)."""
     status: bool = False
-    """Only print which trials are done, partial and pending."""
+    """Only print which trials are done, partial and pending (a running or partial trial with its last logged speed
+    and the time its remaining updates take at that speed)."""
     only: tuple[str, ...] = ()
     """Run only the trials whose names match these shell patterns (e.g. 'hopper-medium-expert*__s0'), in the patterns' order."""

@@ -9,8 +9,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 from raorl.checkpoint import atomic_write_bytes
-from raorl.sweep.grid import Trial
+from raorl.jsonl import read_rows
 from raorl.run_lock import lock_holder
+from raorl.sweep.grid import Trial
 
 DONE_FILE = "DONE"
 """Written when a trial's training ends (JSON: final scores, the train config, the worker that ran it);
@@ -38,6 +39,17 @@ class TrialStatus:
     """Updates done (per seed): from DONE, else from the last checkpoint."""
     steps: int
     """Updates the trial is configured for."""
+    updates_per_s: float | None = None
+    """Running and partial trials: the training speed metrics.jsonl logged at the last evaluation (None before it)."""
+
+    def left_text(self) -> str:
+        """', 36.1 updates/s at its last evaluation: ~23 min of updates left' (empty without a logged speed): the
+        updates only, at that speed; its evaluations and robustness sweeps come on top."""
+        if not self.updates_per_s:
+            return ""
+        minutes = (self.steps - self.step) / self.updates_per_s / 60
+        left = f"~{minutes / 60:.1f} h" if minutes >= 90 else f"~{max(1, round(minutes))} min"
+        return f", {self.updates_per_s:.1f} updates/s at its last evaluation: {left} of updates left"
 
 
 def trial_dir(out_dir: str | Path, name: str) -> Path:
@@ -74,14 +86,23 @@ def trial_status(trial: Trial, out_dir: str | Path) -> TrialStatus:
     step = int(marker["step"]) if marker is not None else (
         int(json.loads(meta.read_text())["step"]) if meta.exists() else 0)
     if lock_holder(run_dir) is not None:
-        return TrialStatus(trial.name, "running", step, steps)
+        return TrialStatus(trial.name, "running", step, steps, last_speed(run_dir))
     if marker is not None:
         return TrialStatus(trial.name, "robustness", step, steps)
     if (run_dir / DIVERGED_FILE).exists():
         return TrialStatus(trial.name, "diverged", step, steps)
     if (run_dir / ERROR_FILE).exists():
         return TrialStatus(trial.name, "failed", step, steps)
-    return TrialStatus(trial.name, "partial" if meta.exists() else "pending", step, steps)
+    if meta.exists():
+        return TrialStatus(trial.name, "partial", step, steps, last_speed(run_dir))
+    return TrialStatus(trial.name, "pending", step, steps)
+
+
+def last_speed(run_dir: Path) -> float | None:
+    """updates/s of the last row of the run's metrics.jsonl (a row cut short by a kill is skipped), if any."""
+    rows, _ = read_rows(run_dir / "metrics.jsonl")
+    rate = rows[-1][1].get("updates_per_s") if rows else None
+    return float(rate) if isinstance(rate, (int, float)) and rate > 0 else None
 
 
 def sweep_status(trials: Iterable[Trial], out_dir: str | Path) -> list[TrialStatus]:
@@ -97,7 +118,7 @@ def format_status(status: list[TrialStatus]) -> list[str]:
     lines = [", ".join([f"{done}/{len(status)} trials done", *(f"{n} {state}" for state, n in counts if n)])]
     for t in status:
         if t.state in ("running", "partial", "diverged", "failed"):
-            lines.append(f"  {t.state:10s} {t.name} (step {t.step}/{t.steps})")
+            lines.append(f"  {t.state:10s} {t.name} (step {t.step}/{t.steps}{t.left_text()})")
         elif t.state != "done":
             lines.append(f"  {t.state:10s} {t.name}")
     return lines
