@@ -42,7 +42,6 @@ def pytest_unconfigure(config: pytest.Config) -> None:
     shutil.rmtree(config.stash.get(CACHE_DIR, ""), ignore_errors=True)
 
 
-
 def write_d4rl_rollouts(path: Path, env_id: str = "Hopper-v5", steps: int = 1500, seed: int = 0,
                         max_episode_steps: int = 200) -> Path:
     """Roll random actions in a real MuJoCo task and write them in D4RL's hdf5 layout."""

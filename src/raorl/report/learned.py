@@ -64,6 +64,18 @@ def data_levels(runs: Iterable[Run]) -> dict[str, DataLevel]:
     return {d: DataLevel(max(v), min(v), len(builds[d])) for d, v in seen.items()}
 
 
+def standing(score: stats.Estimate, level: float, seeds: int) -> Standing | None:
+    """Where a mean score's 95% interval lies against the data's ``level`` (the module's rule); None with fewer
+    than :data:`MIN_SEEDS` seeds."""
+    if seeds < MIN_SEEDS:
+        return None
+    if score.low > level:
+        return "above the data"
+    if score.high < level:
+        return "below the data"
+    return "at the data's level"
+
+
 @dataclass(frozen=True)
 class Learned:
     """A base algorithm's mean final score on one dataset, with its interval, against the data's level."""
@@ -76,13 +88,7 @@ class Learned:
 
     @property
     def standing(self) -> Standing | None:
-        if self.seeds < MIN_SEEDS:
-            return None
-        if self.score.low > self.level:
-            return "above the data"
-        if self.score.high < self.level:
-            return "below the data"
-        return "at the data's level"
+        return standing(self.score, self.level, self.seeds)
 
 
 def learned(scores: Mapping[tuple[str, Method], Score], levels: Mapping[str, DataLevel]) -> list[Learned]:

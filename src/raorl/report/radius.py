@@ -32,7 +32,7 @@ from raorl.data.spec import parse as parse_spec
 from raorl.jsonl import read_rows
 from raorl.markdown import table
 from raorl.report.claims import compare
-from raorl.report.learned import MIN_SEEDS, DataLevel, Learned, data_levels
+from raorl.report.learned import DataLevel, data_levels, standing
 from raorl.report.runs import Method, Run
 from raorl.report.scores import dataset_order
 from raorl.report.tables import SeedKey, robustness_curves
@@ -102,7 +102,7 @@ def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs
     rows = []
     for m in methods:
         estimate = _estimate(clean[m])
-        cells = [m.label(), _text(estimate), _standing(dataset, m, estimate, len(clean[m]), level)]
+        cells = [m.label(), _text(estimate), _standing(estimate, len(clean[m]), level)]
         cells += [_text(_estimate(sweeps[name][m].areas())) if m in sweeps[name] else "–"
                   for name, _ in SWEEPS if name in sweeps]
         if m == base:
@@ -151,13 +151,11 @@ def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs
     return lines, figures
 
 
-def _standing(dataset: str, method: Method, clean: stats.Estimate | None, seeds: int,
-              level: DataLevel | None) -> str:
-    """"above the data", "at the data's level" or "below the data" for the clean score (with the level), "–" without
-    a recorded level or with fewer than MIN_SEEDS seeds."""
-    if clean is None or level is None or seeds < MIN_SEEDS:
-        return "–"
-    return f"{Learned(dataset, method, level.level, clean, seeds).standing} ({level.level:.1f})"
+def _standing(clean: stats.Estimate | None, seeds: int, level: DataLevel | None) -> str:
+    """The clean score's standing against the data's level (:func:`raorl.report.learned.standing`), with the level;
+    "–" without a recorded level or with too few seeds."""
+    judged = None if clean is None or level is None else standing(clean, level.level, seeds)
+    return "–" if judged is None else f"{judged} ({level.level:.1f})"
 
 
 def _text(est: stats.Estimate | None) -> str:
