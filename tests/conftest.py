@@ -28,8 +28,11 @@ def pytest_configure(config: pytest.Config) -> None:
     Many tests compile the same small programs (an algorithm's init, a tiny train chunk) again in a new jit or a new
     process; with the cache each compiles once per run (the suite's time is mostly compilation). A cached program is
     the one XLA compiled for the same HLO and options on this machine, so results are the same bits. Set before any
-    test module computes with JAX, which is when JAX first looks at the cache settings.
+    test module computes with JAX, which is when JAX first looks at the cache settings. Under pytest-xdist each
+    worker makes its own; the controller, which runs no test, makes none.
     """
+    if getattr(config.option, "numprocesses", None) and not hasattr(config, "workerinput"):
+        return
     cache = tempfile.mkdtemp(prefix="raorl-tests-xla-cache-")
     config.stash[CACHE_DIR] = cache
     os.environ.update(COMPILATION_CACHE_ENV, JAX_COMPILATION_CACHE_DIR=cache)  # inherited by subprocesses
