@@ -13,6 +13,8 @@ def test_cells_counts_and_tables() -> None:
     assert fmt(66.125, 1.25) == "66.1 ± 1.2" and fmt(102.0, None) == "102.0"
     assert (count(1, "seed"), count(0, "seed"), count(3, "seed")) == ("1 seed", "0 seeds", "3 seeds")
     assert table(["a", "b"], [["1", DASH]]) == ["| a | b |", "|---|---|", "| 1 | – |"]
+    # a cell holding "|" stays one cell: escaped as GitHub's tables read it
+    assert table(["cpu"], [["AMD EPYC | avx2"]])[2] == "| AMD EPYC \\| avx2 |"
 
 
 def test_splice_replaces_only_the_lines_between_the_markers(tmp_path: Path) -> None:

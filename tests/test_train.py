@@ -56,8 +56,9 @@ def test_cli_train_end_to_end(hopper_hdf5: Path, tmp_path: Path, capsys: pytest.
     assert cfg["data"] == {"transitions": ds.stats.n_transitions, "episodes": ds.stats.n_episodes,
                            "return_mean": ds.stats.return_mean, "level": ds.data_level}
     # the processor, beside the data's statistics: a dataset rebuilt on another CPU holds other episodes
-    from raorl.machine import cpu_model
+    from raorl.machine import cpu_identity, cpu_model
     assert cfg["versions"]["cpu"] == cpu_model() != ""
+    assert cfg["versions"]["cpu_identity"] == cpu_identity() != ""
 
 
 def test_timing_parts_are_measured_separately(hopper_hdf5: Path, tmp_path: Path) -> None:

@@ -34,7 +34,7 @@ from raorl.data.build import (
     write_datasets_doc,
 )
 from raorl.data.registry import LOCAL_TASKS, REF_SCORES
-from raorl.machine import cpu_model
+from raorl.machine import cpu_identity, cpu_model
 
 RANDOM_ID = "raorl/hopper/random-v0"
 STEPS = 1500
@@ -165,6 +165,7 @@ def test_built_dataset_has_the_statistics_it_should(built: dict[str, Path], monk
     assert meta["algorithm_name"] == "SAC (raorl.data.behaviour)" and dataset.spec.env_spec.id == "Hopper-v5"
     assert meta["raorl"]["seed"] == 0 and meta["raorl"]["segments"][0]["checkpoint_step"] == 0
     assert meta["raorl"]["cpu"] == cpu_model()  # a build's episodes depend on the processor (docs/datasets.md)
+    assert meta["raorl"]["cpu_identity"] == cpu_identity()
     assert meta["raorl"]["segments"][0]["sha256"] == file_sha256(default_asset_dir("hopper") / "actor_0000000.safetensors")
 
 

@@ -15,16 +15,17 @@ ME = "raorl/hopper/medium-expert-v0"
 
 
 def write_timed_run(root: Path, name: str, algo: str, rows: list[dict], done: dict | None = None,
-                    cpu: str | None = None) -> Path:
-    """A one-seed run whose metrics rows carry the given timing fields (steps 100, 200, ...); ``cpu`` is
-    config.json's versions.cpu (absent where None)."""
+                    cpu: str | None = None, cpu_identity: str | None = None) -> Path:
+    """A one-seed run whose metrics rows carry the given timing fields (steps 100, 200, ...); ``cpu`` and
+    ``cpu_identity`` are config.json's versions.cpu and versions.cpu_identity (absent where None)."""
     run = root / "trials" / name
     run.mkdir(parents=True)
     config = {"train": {"dataset": ME, "algo": algo, "adversary": False, "eps": None, "alpha": None,
                         "steps": 100 * len(rows), "seeds": 1, "seed": 0, "set": []},
               "algo": {"batch_size": 256}, "dataset": ME}
+    versions = {"cpu": cpu, "cpu_identity": cpu_identity}
     if cpu is not None:
-        config["versions"] = {"jax": "0.10.2", "cpu": cpu}
+        config["versions"] = {"jax": "0.10.2", **{k: v for k, v in versions.items() if v is not None}}
     (run / "config.json").write_text(json.dumps(config))
     lines = [{"step": 100 * (i + 1), "seed": 0, "score_mean": 50.0, **timing} for i, timing in enumerate(rows)]
     (run / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))
@@ -70,10 +71,25 @@ def test_rows_per_cpu_where_runs_record_it(tmp_path: Path) -> None:
     write_timed_run(tmp_path, "b", "rebrac", [{"wall_s": 1200.0}], {"duration_s": 1200.0}, cpu="AMD EPYC")
     write_timed_run(tmp_path, "c", "rebrac", [{"wall_s": 1800.0}], {"duration_s": 1800.0})
     text = "\n".join(compute(run_times(find_runs(tmp_path))))
-    assert "| method | CPU | runs |" in text and "Rows are per CPU model" in text
+    assert "| method | CPU | runs |" in text and "Rows are per CPU model (config.json `versions.cpu`;" in text
     assert "| ReBRAC | AMD EPYC | 1 | 20.0 | 20.0 | 20.0 | 0.33 | - |" in text
     assert "| ReBRAC | Intel Xeon | 1 | 10.0 | 10.0 | 10.0 | 0.17 | - |" in text
     assert "| ReBRAC | not recorded | 1 | 30.0 | 30.0 | 30.0 | 0.50 | - |" in text
+
+
+def test_rows_per_cpu_identity_where_runs_record_it(tmp_path: Path) -> None:
+    # one model name over two CPU generations: the identity tells them apart; a run with only the name keeps it
+    avx512, avx2 = "AMD EPYC | family 25 model 17 stepping 1 | x86_64 avx512f", "AMD EPYC | family 25 model 1 stepping 1 | x86_64 avx2"
+    write_timed_run(tmp_path, "a", "rebrac", [{"wall_s": 600.0}], {"duration_s": 600.0}, cpu="AMD EPYC", cpu_identity=avx512)
+    write_timed_run(tmp_path, "b", "rebrac", [{"wall_s": 1200.0}], {"duration_s": 1200.0}, cpu="AMD EPYC", cpu_identity=avx2)
+    write_timed_run(tmp_path, "c", "rebrac", [{"wall_s": 1800.0}], {"duration_s": 1800.0}, cpu="AMD EPYC")
+    text = "\n".join(compute(run_times(find_runs(tmp_path))))
+    assert "Rows are per CPU (config.json `versions.cpu_identity`" in text
+    # the identity's separators are escaped, so each stays one cell of the table
+    cell = {k: v.replace("|", "\\|") for k, v in (("avx512", avx512), ("avx2", avx2))}
+    assert f"| ReBRAC | {cell['avx512']} | 1 | 10.0 | 10.0 | 10.0 | 0.17 | - |" in text
+    assert f"| ReBRAC | {cell['avx2']} | 1 | 20.0 | 20.0 | 20.0 | 0.33 | - |" in text
+    assert "| ReBRAC | AMD EPYC | 1 | 30.0 | 30.0 | 30.0 | 0.50 | - |" in text
 
 
 def test_no_cpu_column_where_no_run_records_one(runs: list) -> None:

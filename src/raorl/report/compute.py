@@ -83,16 +83,18 @@ def mean_train_s(timed: Timed) -> dict[Method, float]:
 def compute(timed: Timed) -> list[str]:
     """The Compute section: per method the runs' time (minutes each, hours in all); no lines without timings.
 
-    Where any run records its CPU (config.json's versions.cpu), the rows are per method and CPU: one method's
-    minutes per run differ between machines more than between its runs on one."""
+    Where any run records its CPU (config.json's versions.cpu_identity, or versions.cpu for older runs), the rows
+    are per method and CPU: one method's minutes per run differ between machines more than between its runs on
+    one, and virtual machines give one model name ("AMD EPYC") to CPUs of other generations and vector widths."""
     times: dict[tuple[str, str], list[RunTime]] = defaultdict(list)
     by_cpu = any(run.cpu is not None for run, t in timed if t is not None)
+    identities = any(run.cpu_identity is not None for run, t in timed if t is not None)
     untimed = 0
     for run, t in timed:
         if t is None:
             untimed += 1
         else:
-            times[run.method.label(), (run.cpu or "not recorded") if by_cpu else ""].append(t)
+            times[run.method.label(), (run.cpu_identity or run.cpu or "not recorded") if by_cpu else ""].append(t)
     if not times:
         return []
     rows = []
@@ -114,8 +116,11 @@ def compute(timed: Timed) -> list[str]:
              + (f"; for the {count(bounds, 'run')} written before that field, the updates' time or the trial's DONE"
                 " duration, whichever is larger (a lower bound where such a run was resumed)" if bounds else "")
              + (f"; {count(untimed, 'run')} without timings left out" if untimed else "") + "."
-             + (" Rows are per CPU model (config.json `versions.cpu`; \"not recorded\" for runs written before that"
-                " field)." if by_cpu else ""), "",
+             + (" Rows are per CPU (config.json `versions.cpu_identity`: model name | family, model and stepping |"
+                " vector width; the model name alone, `versions.cpu`, for runs written before that field, which"
+                " may cover several CPU models; \"not recorded\" for runs written before both)." if identities
+                else " Rows are per CPU model (config.json `versions.cpu`; \"not recorded\" for runs written before"
+                " that field)." if by_cpu else ""), "",
              *table(["method", *(("CPU",) if by_cpu else ()), "runs", "minutes per run: min", "max", "mean", "hours",
                      "robustness hours (runs)"], rows), ""]
     return lines

@@ -87,6 +87,9 @@ class Run:
     """The adversary's resolved alpha (config.json's algo.adversary.alpha), whether or not it was on."""
     cpu: str | None = None
     """The CPU model it trained on (config.json's versions.cpu); None where the run predates that record."""
+    cpu_identity: str | None = None
+    """The CPU it trained on as XLA compiles for it (config.json's versions.cpu_identity: model name,
+    family/model/stepping, vector width); None where the run predates that record."""
 
     @property
     def by_seed(self) -> dict[int, list[dict[str, Any]]]:
@@ -165,6 +168,7 @@ class _VersionsRecord:
     __pydantic_config__ = READS
 
     cpu: str | None = None
+    cpu_identity: str | None = None
 
 
 @dataclass(frozen=True)
@@ -210,7 +214,8 @@ def load_run_result(run_dir: Path, cfg: dict[str, Any] | None = None) -> Run:
                                                             record.data.return_mean),
                gamma=record.algo.gamma,
                alpha=None if record.algo.adversary is None else record.algo.adversary.alpha,
-               cpu=None if record.versions is None else record.versions.cpu)
+               cpu=None if record.versions is None else record.versions.cpu,
+               cpu_identity=None if record.versions is None else record.versions.cpu_identity)
 
 
 def find_runs(results_dir: Path) -> list[Run]:

@@ -119,7 +119,9 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
         " `raorl/antmaze/umaze-v0` reached its evaluation goal in 95.6% of its episodes (`raorl data info`)"
         " built on an Intel Xeon with AVX-512 and in 96.6% built on an AMD EPYC (AVX2). The tables here describe the files on the machine that ran"
         " `raorl data doc`. Every training run records its data's statistics in config.json (`data`,"
-        " `obs_mean`, `versions.cpu`), and `raorl report` gives the number of builds a dataset's runs"
+        " `obs_mean`, `versions.cpu` and `versions.cpu_identity`: the CPU's model name, and that with its"
+        " family, model, stepping and vector width), a build records both in its metadata, and `raorl report`"
+        " gives the number of builds a dataset's runs"
         " trained on (\"2 builds\").",
     ]
     if built:
