@@ -15,13 +15,14 @@ ME = "raorl/hopper/medium-expert-v0"
 
 
 def write_timed_run(root: Path, name: str, algo: str, rows: list[dict], done: dict | None = None,
-                    cpu: str | None = None, cpu_identity: str | None = None) -> Path:
+                    cpu: str | None = None, cpu_identity: str | None = None, steps: int | None = None) -> Path:
     """A one-seed run whose metrics rows carry the given timing fields (steps 100, 200, ...); ``cpu`` and
-    ``cpu_identity`` are config.json's versions.cpu and versions.cpu_identity (absent where None)."""
+    ``cpu_identity`` are config.json's versions.cpu and versions.cpu_identity (absent where None); ``steps``
+    the configured updates (default: the last row's, a run that has ended)."""
     run = root / "trials" / name
     run.mkdir(parents=True)
     config = {"train": {"dataset": ME, "algo": algo, "adversary": False, "eps": None, "alpha": None,
-                        "steps": 100 * len(rows), "seeds": 1, "seed": 0, "set": []},
+                        "steps": steps or 100 * len(rows), "seeds": 1, "seed": 0, "set": []},
               "algo": {"batch_size": 256}, "dataset": ME}
     versions = {"cpu": cpu, "cpu_identity": cpu_identity}
     if cpu is not None:
@@ -90,6 +91,18 @@ def test_rows_per_cpu_identity_where_runs_record_it(tmp_path: Path) -> None:
     assert f"| ReBRAC | {cell['avx512']} | 1 | 10.0 | 10.0 | 10.0 | 0.17 | - |" in text
     assert f"| ReBRAC | {cell['avx2']} | 1 | 20.0 | 20.0 | 20.0 | 0.33 | - |" in text
     assert "| ReBRAC | AMD EPYC | 1 | 30.0 | 30.0 | 30.0 | 0.50 | - |" in text
+
+
+def test_a_run_still_training_counts_in_the_hours_not_in_the_minutes_per_run(tmp_path: Path) -> None:
+    write_timed_run(tmp_path, "a", "rebrac", [{"wall_s": 600.0}, {"wall_s": 600.0}], {"duration_s": 1200.0})
+    write_timed_run(tmp_path, "b", "rebrac", [{"wall_s": 1800.0}, {"wall_s": 1800.0}], {"duration_s": 3600.0})
+    write_timed_run(tmp_path, "c", "rebrac", [{"wall_s": 300.0}], steps=200)  # half-way, no DONE yet
+    write_timed_run(tmp_path, "d", "iql", [{"wall_s": 60.0}], steps=200)  # a method with no run ended
+    text = "\n".join(compute(run_times(find_runs(tmp_path))))
+    assert "4 runs: **1.4 hours**" in text and "2 runs still training" in text
+    # minutes over the 2 ended runs (20 and 60), hours over all three: (1200 + 3600 + 300) / 3600
+    assert f"| ReBRAC | 2 (+1 training) | 20.0 | 60.0 | 40.0 | {5100 / 3600:.2f} | - |" in text
+    assert f"| IQL | 0 (+1 training) | - | - | - | {60 / 3600:.2f} | - |" in text
 
 
 def test_no_cpu_column_where_no_run_records_one(runs: list) -> None:

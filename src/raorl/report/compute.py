@@ -83,10 +83,11 @@ def mean_train_s(timed: Timed) -> dict[Method, float]:
 def compute(timed: Timed) -> list[str]:
     """The Compute section: per method the runs' time (minutes each, hours in all); no lines without timings.
 
+    A run still training counts in the hours, not in the minutes per run (its time so far is not a run's).
     Where any run records its CPU (config.json's versions.cpu_identity, or versions.cpu for older runs), the rows
     are per method and CPU: one method's minutes per run differ between machines more than between its runs on
     one, and virtual machines give one model name ("AMD EPYC") to CPUs of other generations and vector widths."""
-    times: dict[tuple[str, str], list[RunTime]] = defaultdict(list)
+    times: dict[tuple[str, str], list[tuple[RunTime, bool]]] = defaultdict(list)
     by_cpu = any(run.cpu is not None for run, t in timed if t is not None)
     identities = any(run.cpu_identity is not None for run, t in timed if t is not None)
     untimed = 0
@@ -94,17 +95,23 @@ def compute(timed: Timed) -> list[str]:
         if t is None:
             untimed += 1
         else:
-            times[run.method.label(), (run.cpu_identity or run.cpu or "not recorded") if by_cpu else ""].append(t)
+            key = run.method.label(), (run.cpu_identity or run.cpu or "not recorded") if by_cpu else ""
+            times[key].append((t, run.training))
     if not times:
         return []
     rows = []
-    for (method, cpu), ts in sorted(times.items()):
-        minutes = [t.train_s / 60 for t in ts]
-        robust = [t.robustness_s for t in ts if t.robustness_s is not None]
-        rows.append((method, *((cpu,) if by_cpu else ()), str(len(ts)), f"{min(minutes):.1f}", f"{max(minutes):.1f}",
-                     f"{sum(minutes) / len(minutes):.1f}", f"{sum(minutes) / 60:.2f}",
+    for (method, cpu), entries in sorted(times.items()):
+        minutes = [t.train_s / 60 for t, training in entries if not training]
+        running = len(entries) - len(minutes)
+        robust = [t.robustness_s for t, _ in entries if t.robustness_s is not None]
+        spread = ([f"{min(minutes):.1f}", f"{max(minutes):.1f}", f"{sum(minutes) / len(minutes):.1f}"] if minutes
+                  else ["-"] * 3)
+        rows.append((method, *((cpu,) if by_cpu else ()),
+                     str(len(minutes)) + (f" (+{running} training)" if running else ""), *spread,
+                     f"{sum(t.train_s for t, _ in entries) / 3600:.2f}",
                      f"{sum(robust) / 3600:.2f} ({len(robust)})" if robust else "-"))
-    every = [t for ts in times.values() for t in ts]
+    every = [t for entries in times.values() for t, _ in entries]
+    training = sum(training for entries in times.values() for _, training in entries)
     train_h = sum(t.train_s for t in every) / 3600
     robust_h = sum(t.robustness_s or 0.0 for t in every) / 3600
     bounds = sum(not t.measured for t in every)
@@ -116,6 +123,8 @@ def compute(timed: Timed) -> list[str]:
              + (f"; for the {count(bounds, 'run')} written before that field, the updates' time or the trial's DONE"
                 " duration, whichever is larger (a lower bound where such a run was resumed)" if bounds else "")
              + (f"; {count(untimed, 'run')} without timings left out" if untimed else "") + "."
+             + (f" {count(training, 'run')} still training (\"+k training\"): in the hours, not in the minutes per"
+                " run." if training else "")
              + (" Rows are per CPU (config.json `versions.cpu_identity`: model name | family, model and stepping |"
                 " vector width; the model name alone, `versions.cpu`, for runs written before that field, which"
                 " may cover several CPU models; \"not recorded\" for runs written before both)." if identities

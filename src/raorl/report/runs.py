@@ -100,6 +100,12 @@ class Run:
         return rows
 
     @property
+    def training(self) -> bool:
+        """Some seed's last evaluation comes before the configured updates: the run is still training (or was
+        stopped before its end)."""
+        return any(step < self.steps for step, _ in self.final.values())
+
+    @property
     def last_rows(self) -> dict[int, dict[str, Any]]:
         """seed -> the metrics row of its last evaluation."""
         return {seed: rows[-1] for seed, rows in self.by_seed.items()}
