@@ -9,19 +9,24 @@ from typing import Any
 
 from raorl.curves import plot_score_curves
 from raorl.data.spec import parse as parse_spec
+from raorl.report.learned import data_levels
 from raorl.report.runs import Method, Run
 from raorl.report.scores import method_order
 
 
 def learning_curves(runs: Sequence[Run], out_dir: Path) -> list[Path]:
-    """One PNG per dataset: normalised score against updates, mean over seeds ± std per method."""
+    """One PNG per dataset: normalised score against updates, mean over seeds ± std per method, and the data's
+    own level (the bar the *Did the base algorithms learn?* table judges by) where the runs recorded it."""
     paths = []
+    levels = data_levels(runs)
     by_dataset: dict[str, dict[Method, list[Run]]] = {}
     for run in runs:
         by_dataset.setdefault(run.dataset, {}).setdefault(run.method, []).append(run)
     for dataset, methods in sorted(by_dataset.items()):
         lines = {m.label(): [row for run in methods[m] for row in run.history] for m in sorted(methods, key=method_order)}
-        paths.append(plot_score_curves(lines, out_dir / "curves" / f"{parse_spec(dataset).slug}.png", dataset))
+        level = levels.get(dataset)
+        paths.append(plot_score_curves(lines, out_dir / "curves" / f"{parse_spec(dataset).slug}.png", dataset,
+                                       data_level=None if level is None else level.level))
     return paths
 
 
