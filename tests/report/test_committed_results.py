@@ -20,7 +20,8 @@ RESULTS_BLOCKS: tuple[tuple[Path, str | None], ...] = (
 unnamed)."""
 DOC_BLOCKS = ((Path("results/antmaze_cpu"), Path("docs/antmaze_cpu.md")),)
 """The docs that hold an (unnamed) block of a sweep."""
-REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path("results/antmaze_cpu"))
+REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path("results/antmaze_cpu"),
+            Path("results/radius_study"), Path("results/rorl_cpu"))
 """Every sweep whose committed report must regenerate unchanged; for a sweep still landing the report lists the
 missing trials, and is regenerated with the trials it commits."""
 
