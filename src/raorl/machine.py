@@ -44,6 +44,12 @@ def cpu_model(cpuinfo: Path = CPUINFO) -> str:
     return _first_processor(cpuinfo).get("model name") or platform.processor() or "unknown"
 
 
+def cpu_record(cpuinfo: Path = CPUINFO) -> dict[str, str]:
+    """What a run's config.json and a dataset build's metadata record of the processor: ``cpu`` (the model name)
+    and ``cpu_identity`` (:func:`cpu_identity`, which tells apart CPUs that share a model name)."""
+    return {"cpu": cpu_model(cpuinfo), "cpu_identity": cpu_identity(cpuinfo)}
+
+
 def cpu_identity(cpuinfo: Path = CPUINFO) -> str:
     """What XLA's code generation depends on, as one string: model name, family/model/stepping and the widest
     vector extension, e.g. ``AMD EPYC | family 25 model 17 stepping 1 | avx512f``.

@@ -34,7 +34,7 @@ from raorl.data.task import evaluable, with_task
 from raorl.data.spec import parse as parse_spec
 from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.jsonl import append_rows, read_rows, write_rows
-from raorl.machine import cpu_identity, cpu_model
+from raorl.machine import cpu_record
 from raorl.run_lock import run_lock
 from raorl.run_files import (
     AgentWeights,
@@ -250,7 +250,7 @@ def _versions() -> dict[str, str]:
 
     return {"jax": jax.__version__, "flax": flax.__version__, "optax": optax.__version__,
             "gymnasium": gym.__version__, "python": platform.python_version(), "machine": platform.platform(),
-            "cpu": cpu_model(), "cpu_identity": cpu_identity()}
+            **cpu_record()}
 
 
 def train_record(cfg: TrainConfig) -> dict[str, Any]:

@@ -24,9 +24,9 @@ def write_timed_run(root: Path, name: str, algo: str, rows: list[dict], done: di
     config = {"train": {"dataset": ME, "algo": algo, "adversary": False, "eps": None, "alpha": None,
                         "steps": steps or 100 * len(rows), "seeds": 1, "seed": 0, "set": []},
               "algo": {"batch_size": 256}, "dataset": ME}
-    versions = {"cpu": cpu, "cpu_identity": cpu_identity}
-    if cpu is not None:
-        config["versions"] = {"jax": "0.10.2", **{k: v for k, v in versions.items() if v is not None}}
+    versions = {k: v for k, v in (("cpu", cpu), ("cpu_identity", cpu_identity)) if v is not None}
+    if versions:
+        config["versions"] = {"jax": "0.10.2", **versions}
     (run / "config.json").write_text(json.dumps(config))
     lines = [{"step": 100 * (i + 1), "seed": 0, "score_mean": 50.0, **timing} for i, timing in enumerate(rows)]
     (run / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in lines))

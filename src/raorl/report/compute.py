@@ -99,10 +99,11 @@ def compute(timed: Timed) -> list[str]:
             times[key].append((t, run.training))
     if not times:
         return []
-    rows = []
+    rows, training = [], 0
     for (method, cpu), entries in sorted(times.items()):
-        minutes = [t.train_s / 60 for t, training in entries if not training]
+        minutes = [t.train_s / 60 for t, still in entries if not still]
         running = len(entries) - len(minutes)
+        training += running
         robust = [t.robustness_s for t, _ in entries if t.robustness_s is not None]
         spread = ([f"{min(minutes):.1f}", f"{max(minutes):.1f}", f"{sum(minutes) / len(minutes):.1f}"] if minutes
                   else ["-"] * 3)
@@ -111,7 +112,6 @@ def compute(timed: Timed) -> list[str]:
                      f"{sum(t.train_s for t, _ in entries) / 3600:.2f}",
                      f"{sum(robust) / 3600:.2f} ({len(robust)})" if robust else "-"))
     every = [t for entries in times.values() for t, _ in entries]
-    training = sum(training for entries in times.values() for _, training in entries)
     train_h = sum(t.train_s for t in every) / 3600
     robust_h = sum(t.robustness_s or 0.0 for t in every) / 3600
     bounds = sum(not t.measured for t in every)

@@ -24,7 +24,7 @@ from raorl.data.build.rollout import Episode
 from raorl.data.minari_io import read_episodes
 from raorl.data.registry import SMALL_SUFFIX
 from raorl.evaluation import make_env, normalized_score
-from raorl.machine import cpu_identity, cpu_model
+from raorl.machine import cpu_record
 
 ALGORITHM_NAME = "SAC (raorl.data.behaviour)"
 
@@ -126,7 +126,7 @@ def write_minari(dataset_id: str, episodes: Sequence[Episode], env_id: str, ref:
                 description=description,
                 requirements=[f"{p}=={importlib.metadata.version(p)}" for p in packages],
             )
-            dataset.storage.update_metadata({"raorl": {**extra, "cpu": cpu_model(), "cpu_identity": cpu_identity()}})
+            dataset.storage.update_metadata({"raorl": {**extra, **cpu_record()}})
         env.close()
         refuse_existing(target, overwrite)  # again: another build may have finished meanwhile
         if target.exists():
