@@ -125,13 +125,15 @@ def test_robustness_table_with_paper_column(results: Path) -> None:
     paths = make_report(results)
     text = (results / "report" / "report.md").read_text()
     heading = f"## Robustness: {ME}, min_q (first order)"
-    assert header_of(text, heading) == ["eps", "RAORL", "ReBRAC", "RAORL (paper)"]
-    assert row_of(text, "0", heading) == ["0", "100.0 ± 0.0", "100.0 ± 0.0", "–"]
-    assert row_of(text, "0.05", heading) == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "61.2"]
-    assert row_of(text, "0.1", heading) == ["0.1", "80.0 ± 0.0", "60.0 ± 0.0", "41.7"]
+    # the paper's whole attack table on its dataset, its RORL columns too with no RORL run here
+    assert header_of(text, heading) == ["eps", "RAORL", "ReBRAC", "RAORL (paper)", "RORL-10 (paper)",
+                                        "RORL-2 (paper)"]
+    assert row_of(text, "0", heading) == ["0", "100.0 ± 0.0", "100.0 ± 0.0", "–", "–", "–"]
+    assert row_of(text, "0.05", heading) == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "61.2", "65.0", "33.2"]
+    assert row_of(text, "0.1", heading) == ["0.1", "80.0 ± 0.0", "60.0 ± 0.0", "41.7", "44.3", "29.1"]
     # area / range by the trapezoid rule: RAORL's seeds 89.5, 90, 90.5; ReBRAC's (85 + 65) / 2 = 75 each
     area = row_of(text, "area", heading)
-    assert area[0] == "area" and area[1].startswith("90.0 [") and area[2:] == ["75.0 [75.0, 75.0]", "–"]
+    assert area[0] == "area" and area[1].startswith("90.0 [") and area[2:] == ["75.0 [75.0, 75.0]", "–", "–", "–"]
     low, high = (float(v) for v in area[1][len("90.0 ["):-1].split(", "))
     assert 89.5 <= low < 90.0 < high <= 90.5
     assert "episodes per point and seed: 2" in text[text.index(heading):]
@@ -331,7 +333,7 @@ def test_readme_block_is_replaced_and_the_rest_kept(results: Path, tmp_path: Pat
     assert row_of(report, "mean, ratio ≠ 1", f"## Robustness: {ME}, mass") == ["mean, ratio ≠ 1", "55.0", "50.0"]
     assert f"Robustness: {ME}, mass" not in block
     assert "IQL+RA >= IQL (final score): **held**" in block
-    assert row_of(block, "0.05", "min_q (first order)") == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "61.2"]
+    assert row_of(block, "0.05", "min_q (first order)") == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "61.2", "65.0", "33.2"]
     # figure links are relative to the README
     assert "(sweep/report/curves/hopper-medium-expert-v0.png)" in block
     assert "(sweep/report/robustness/hopper-medium-expert-v0.png)" in block
@@ -402,9 +404,13 @@ def test_rorl_beside_raorl_in_table_2_right(results: Path) -> None:
     make_report(results)
     text = (results / "report" / "report.md").read_text()
     heading = f"## Robustness: {ME}, min_q (first order)"
-    # RORL-n as the paper names it, with the paper's RORL-2 column beside RAORL's
-    assert header_of(text, heading) == ["eps", "RAORL", "ReBRAC", "RORL-2", "RAORL (paper)", "RORL-2 (paper)"]
-    assert row_of(text, "0.05", heading) == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "41.0 ± 1.0", "61.2", "33.2"]
+    # RORL-n as the paper names it (its num_critics override is in the name), beside the paper's columns
+    assert header_of(text, heading) == ["eps", "RAORL", "ReBRAC", "RORL-2", "RAORL (paper)", "RORL-10 (paper)",
+                                        "RORL-2 (paper)"]
+    assert row_of(text, "0.05", heading) == ["0.05", "90.0 ± 0.8", "70.0 ± 0.0", "41.0 ± 1.0", "61.2", "65.0",
+                                             "33.2"]
+    # every table names it the same way: no override list where no other column has its label
+    assert "num_critics" not in text
 
 
 def test_a_bad_paper_results_file_names_the_field() -> None:
@@ -572,3 +578,17 @@ def test_a_radius_in_state_std_units_is_labelled_as_such() -> None:
     assert Method("rebrac", True, eps=0.03, alpha=0.5, eps_unit="state_std").label() == "RAORL (eps=0.03 std, alpha=0.5)"
     assert Method("rebrac", True, eps=0.05).label() == "RAORL (eps=0.05)"
     assert Method("rebrac", False, eps_unit="state_std").label() == "ReBRAC"
+
+
+def test_column_labels_name_overrides_only_where_labels_collide() -> None:
+    from raorl.report.runs import Method, column_labels
+
+    iql, iql_tau = Method("iql", False), Method("iql", False, overrides=("expectile=0.9",))
+    rebrac_bc = Method("rebrac", False, overrides=("actor_bc=0.1",))
+    rorl2 = Method("rorl", False, overrides=("num_critics=2",))
+    rorl10 = Method("rorl", False, overrides=("num_critics=10", "q_smooth_reg=0.1"))
+    assert column_labels([iql, iql_tau, rebrac_bc, rorl2]) == {
+        iql: "IQL", iql_tau: "IQL (expectile=0.9)", rebrac_bc: "ReBRAC", rorl2: "RORL-2"}
+    # the ensemble size is in RORL-n's name, so it is never repeated as an override
+    assert column_labels([rorl2, rorl10, Method("rorl", False, overrides=("num_critics=10",))])[rorl10] == \
+        "RORL-10 (q_smooth_reg=0.1)"

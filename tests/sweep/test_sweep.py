@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import fcntl
+import io
 import json
 import os
 import signal
@@ -534,3 +535,19 @@ def test_sweep_on_ray_pins_workers_to_one_xla_thread(tmp_path: Path, hopper_hdf5
     assert done["worker"]["pid"] != os.getpid()
     assert SINGLE_THREAD_XLA_FLAGS in done["worker"]["xla_flags"]
     assert SINGLE_THREAD_XLA_FLAGS not in os.environ.get("XLA_FLAGS", "")
+
+
+def test_sweep_progress_lines_are_flushed_as_printed(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a sweep's log file is read while it runs: each progress line must reach it at once, not when a buffer fills
+    from raorl.sweep.cli import print_now
+
+    class Stream(io.StringIO):
+        flushed: list[str] = []
+
+        def flush(self) -> None:
+            self.flushed.append(self.getvalue())
+
+    stream = Stream()
+    monkeypatch.setattr(sys, "stdout", stream)
+    print_now("starting t1")
+    assert stream.flushed[-1] == "starting t1\n"

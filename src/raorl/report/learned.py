@@ -24,7 +24,7 @@ import numpy as np
 
 from raorl import stats
 from raorl.markdown import DASH, count, table
-from raorl.report.runs import Method, Run
+from raorl.report.runs import Method, Run, column_labels
 from raorl.report.scores import Score, dataset_order, method_order
 
 Standing = Literal["above the data", "at the data's level", "below the data"]
@@ -113,7 +113,7 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
     if not results:
         return []
     methods = sorted({x.method for x in results}, key=method_order)
-    overrides = len({m.overrides for m in methods}) > 1
+    labels = column_labels(methods)
     by_key = {(x.dataset, x.method): x for x in results}
     rows = []
     for d in sorted({x.dataset for x in results}, key=dataset_order):
@@ -131,7 +131,7 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
         by_dataset: dict[str, list[str]] = {}
         for x in results:
             if x.standing == standing:
-                by_dataset.setdefault(x.dataset, []).append(x.method.label(overrides))
+                by_dataset.setdefault(x.dataset, []).append(labels[x.method])
         return "; ".join(f"{', '.join(ms)} on {d}" for d, ms in by_dataset.items())
 
     if all(x.standing is None for x in results):
@@ -140,7 +140,7 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
         verdict = "Every base algorithm with enough seeds ended at or above its data's level."
     else:
         verdict = ("Below the data, so not learned at this budget: "
-                   + "; ".join(f"{x.method.label(overrides)} on {x.dataset} ({x.score.text()} vs {x.level:.1f})"
+                   + "; ".join(f"{labels[x.method]} on {x.dataset} ({x.score.text()} vs {x.level:.1f})"
                                for x in below)
                    + ". Where such a base is compared with its adversary version, the claim is read a second time "
                    "without these datasets.")
@@ -155,4 +155,4 @@ def section(results: list[Learned], levels: Mapping[str, DataLevel]) -> list[str
             "success rate x 100): above / at / below the data when the interval lies above / contains / lies "
             f"below it (no standing under {MIN_SEEDS} seeds). A comparison with the adversary means something only "
             "where the base has learned.", "",
-            *table(["Dataset", "Data", *(m.label(overrides) for m in methods)], rows), "", verdict, ""]
+            *table(["Dataset", "Data", *(labels[m] for m in methods)], rows), "", verdict, ""]

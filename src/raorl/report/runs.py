@@ -51,14 +51,23 @@ class Method:
         settings = [f"{k}={v:g}" for k, v in pairs if v is not None]
         if self.adversary and self.eps is not None and self.eps_unit == "state_std":
             settings[0] += " std"  # a radius in state std units, not the paper's fraction of mean |s'-s|
-        if with_overrides and self.overrides:
-            settings.append(" ".join(self.overrides))
+        # the ensemble size is in RORL-n's name already
+        shown = [o for o in self.overrides if not (self.algo in ENSEMBLE_NAMED and o.startswith("num_critics="))]
+        if with_overrides and shown:
+            settings.append(" ".join(shown))
         return f"{self.base_label} ({', '.join(settings)})" if settings else self.base_label
 
     @property
     def base(self) -> Method:
         """The same method without the adversary (the ablation's reference)."""
         return Method(self.algo, False, overrides=self.overrides)
+
+
+def column_labels(methods: Sequence[Method]) -> dict[Method, str]:
+    """Each method's table heading: its plain label, with its further overrides only where another of
+    ``methods`` has the same plain label (two IQL columns that differ in a setting), so headings stay short."""
+    plain = [m.label() for m in methods]
+    return {m: m.label(with_overrides=plain.count(m.label()) > 1) for m in methods}
 
 
 @dataclass(frozen=True)

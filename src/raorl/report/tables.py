@@ -13,7 +13,7 @@ from raorl import stats
 from raorl.markdown import DASH, count, fmt, table
 from raorl.report.learned import DataLevel
 from raorl.report.paper import Cell, Table, paper_results
-from raorl.report.runs import Method, Run
+from raorl.report.runs import Method, Run, column_labels
 from raorl.report.scores import TABLE1_BASES, Score, dataset_order, method_order, suite_of, task_of
 
 ATTACK_NAMES = ("random", "min_q", "action_diff")
@@ -61,12 +61,12 @@ def table1(scores: dict[tuple[str, Method], Score], levels: Mapping[str, DataLev
     if not methods:
         return []
     datasets = sorted({d for d, m in scores if m in methods}, key=dataset_order)
-    overrides = len({m.overrides for m in methods}) > 1
+    labels = column_labels(methods)
     levels = levels or {}
     with_data = any(d in levels for d in datasets)
     header = ["Dataset", *(["Data"] if with_data else [])]
     for m in methods:
-        header += [m.label(overrides)] + ([f"{m.label(overrides)} (paper)"] if _paper_column(m) else [])
+        header += [labels[m]] + ([f"{labels[m]} (paper)"] if _paper_column(m) else [])
     # one average row per block of the paper's table (MuJoCo, Adroit, AntMaze) when the results span several
     blocks: dict[str | None, list[str]] = {}
     for d in datasets:
@@ -229,9 +229,10 @@ def robustness_tables(pairs: Sequence[tuple[Run, Any]], scores: dict[tuple[str, 
         if attacks_only and not is_attack:
             continue
         methods = sorted(curves, key=method_order)
-        # the paper's column of each method here that its attack table has (RAORL, RORL-10, RORL-2)
-        paper_cols = [] if not (label.startswith("min_q") and task_of(dataset) == paper_results().attack_dataset) else [
-            name for name in attack_paper if any(m.base_label == name for m in methods)]
+        # the paper's whole attack table (RAORL, RORL-10, RORL-2) beside ours on its dataset and attack, so a
+        # method run here is read against the baselines the paper compares it with, run here or not
+        paper_cols = list(attack_paper) if (
+            label.startswith("min_q") and task_of(dataset) == paper_results().attack_dataset) else []
         header = ["eps" if is_attack else "ratio"]
         header += [m.label() for m in methods] + [f"{name} (paper)" for name in paper_cols]
         xs = sorted({x for c in curves.values() for x in c.points})

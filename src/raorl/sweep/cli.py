@@ -12,7 +12,13 @@ from raorl.sweep.status import DIVERGED_FILE, ERROR_FILE, format_status, sweep_s
 from raorl.sweep.trial import Log
 
 
-def run_sweep_cli(args: SweepArgs, log: Log = print) -> list[str]:
+def print_now(message: str) -> None:
+    """Print and flush: a sweep's progress is mostly read from a log file while it runs, and stdout to a file is
+    block-buffered, so unflushed lines would arrive minutes or trials late."""
+    print(message, flush=True)
+
+
+def run_sweep_cli(args: SweepArgs, log: Log = print_now) -> list[str]:
     """``raorl sweep``: progress goes to ``log`` while it runs; returns the final lines to print."""
     spec = load_sweep_spec(args.config)
     out = args.out or Path("runs") / "sweeps" / spec.name
