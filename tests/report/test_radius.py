@@ -45,6 +45,7 @@ def test_the_section_judges_each_radius_against_rebrac(tmp_path: Path) -> None:
     assert "Best radius by mean min-Q area: RAORL (eps=0.1 std)." in section
     # the wide radius has the smaller offline scores and the larger areas: tau over the 6 agents is positive
     assert "critic's value drop / |Q|: Kendall tau with the min-Q area" in section
+    assert "### Choosing eps offline" in section and "\nRecommended: " in section
     assert {p.name for p in written} >= {"walker2d-medium-expert-v0_trade_off.png", "walker2d-medium-expert-v0_curves.png"}
 
 
@@ -65,3 +66,21 @@ def test_no_section_without_two_radii(tmp_path: Path) -> None:
     variant(root, "paper", None, [91.0, 92.0, 93.0], [51.0, 52.0, 53.0])
     make_report(root)
     assert "## Radius study" not in (root / "report" / "report.md").read_text()
+
+
+def test_an_offline_score_is_recommended_only_where_it_ranks_every_dataset() -> None:
+    from raorl.report.radius import offline_verdict
+    from raorl.stats import Estimate
+
+    drop, change = "critic's value drop / |Q|", "action change"
+    taus = {"d1": {drop: Estimate(0.31, 0.02, 0.60), change: Estimate(0.4, 0.1, 0.6)},
+            "d2": {drop: Estimate(0.16, -0.19, 0.46), change: Estimate(0.37, 0.09, 0.63)}}
+    lines = offline_verdict(taus)
+    assert f"- {drop}: above 0 on d1; not on d2." in lines
+    assert f"- {change}: above 0 on d1, d2." in lines
+    assert lines[-2] == f"Recommended: {change}."
+    # an interval touching 0 is not above it; with no score ranking anywhere, none is recommended
+    lines = offline_verdict({"d1": {drop: Estimate(0.2, 0.0, 0.5)}})
+    assert f"- {drop}: above 0 on no dataset; not on d1." in lines
+    assert lines[-2] == "Recommended: none (no score ranks the agents on every dataset)."
+    assert offline_verdict({"d1": {}}) == []

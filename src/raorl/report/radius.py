@@ -79,6 +79,43 @@ def offline_by_agent(runs: Sequence[Run], field: str) -> dict[SeedKey, float]:
     return {k: float(np.mean(v)) for k, v in out.items()}
 
 
+def offline_taus(runs: Sequence[Run], min_q: Mapping[Method, Any]) -> dict[str, tuple[stats.Estimate, int]]:
+    """Offline score title -> (Kendall tau between the agents' negated score and their min-Q area, agents), for each
+    score that 3 or more of ``runs``' agents (one dataset's) have."""
+    areas = {k: v for c in min_q.values() for k, v in c.areas().items()}
+    out = {}
+    for field, title in OFFLINE_FIELDS:
+        scores = offline_by_agent(runs, field)
+        agents = sorted(set(scores) & set(areas))
+        if len(agents) >= 3:
+            out[title] = (stats.rank_agreement(np.array([-scores[k] for k in agents]),
+                                               np.array([areas[k] for k in agents])), len(agents))
+    return out
+
+
+def offline_verdict(taus: Mapping[str, Mapping[str, stats.Estimate]]) -> list[str]:
+    """The spec's rule for choosing eps offline: a score is recommended where its tau's 95% interval lies above 0 on
+    every dataset that has it (``taus``: dataset -> score title -> tau); one line per score, then the verdict."""
+    titles = [t for _, t in OFFLINE_FIELDS if any(t in per for per in taus.values())]
+    if not titles:
+        return []
+    lines = ["### Choosing eps offline", "",
+             "A score is recommended for choosing eps without a simulator where its Kendall tau's 95% interval lies "
+             "above 0 on every dataset here (the spec's rule); a dataset still missing trials can change this.", ""]
+    chosen = []
+    for title in titles:
+        per = {d: by[title] for d, by in taus.items() if title in by}
+        ranks = [d for d, tau in per.items() if tau.low > 0]
+        if len(ranks) == len(per):
+            chosen.append(title)
+        where = f"above 0 on {', '.join(ranks)}" if ranks else "above 0 on no dataset"
+        misses = [d for d in per if d not in ranks]
+        lines.append(f"- {title}: {where}" + (f"; not on {', '.join(misses)}" if misses else "") + ".")
+    lines += ["", f"Recommended: {', '.join(chosen)}." if chosen else
+              "Recommended: none (no score ranks the agents on every dataset).", ""]
+    return lines
+
+
 def best_variant(min_q: Mapping[Method, Any]) -> Method | None:
     """The RAORL variant with the highest mean min-Q area (ties: the smaller radius)."""
     scored = [(np.mean(list(c.areas().values())), m) for m, c in min_q.items() if m.adversary and c.areas()]
@@ -89,11 +126,13 @@ def best_variant(min_q: Mapping[Method, Any]) -> Method | None:
 
 
 def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs: Sequence[Run],
-                     pairs: Sequence[tuple[Run, Any]], out_dir: Path) -> tuple[list[str], list[Path]]:
+                     pairs: Sequence[tuple[Run, Any]], out_dir: Path
+                     ) -> tuple[list[str], list[Path], dict[str, stats.Estimate]]:
+    """The dataset's lines, figures and offline scores' taus (:func:`offline_taus`, without the agent counts)."""
     min_q = sweeps["min_q"]
     base = next((m for m in min_q if not m.adversary), None)
     if base is None or 0.0 not in min_q[base].points:
-        return [], []
+        return [], [], {}
     clean = {m: c.points.get(0.0, {}) for m, c in min_q.items()}
     methods = sorted(min_q, key=_order)
     level = data_levels([r for r in runs if r.dataset == dataset]).get(dataset)
@@ -125,16 +164,11 @@ def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs
     lines = [f"### {dataset}", "", *table(header, rows), ""]
     if best is not None:
         lines += [f"Best radius by mean min-Q area: {best.label()}.", ""]
-    offline = [(title, offline_by_agent([r for r in runs if r.dataset == dataset], field))
-               for field, title in OFFLINE_FIELDS]
-    areas = {k: v for c in min_q.values() for k, v in c.areas().items()}
-    for title, scores in offline:
-        agents = sorted(set(scores) & set(areas))
-        if len(agents) >= 3:
-            tau = stats.rank_agreement(np.array([-scores[k] for k in agents]), np.array([areas[k] for k in agents]))
-            lines.append(f"- offline score {title}: Kendall tau with the min-Q area {tau.text(2)} over "
-                         f"{len(agents)} agents (positive: a smaller score ranks a more robust agent higher).")
-    if any(len(set(s) & set(areas)) >= 3 for _, s in offline):
+    taus = offline_taus([r for r in runs if r.dataset == dataset], min_q)
+    for title, (tau, agents) in taus.items():
+        lines.append(f"- offline score {title}: Kendall tau with the min-Q area {tau.text(2)} over "
+                     f"{agents} agents (positive: a smaller score ranks a more robust agent higher).")
+    if taus:
         lines.append("")
     figures = [_trade_off_figure(dataset, sweeps, clean, base, level, out_dir)]
     paper = next((m for m in min_q if m.adversary and m.eps is None and m.alpha is None), None)
@@ -148,7 +182,7 @@ def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs
         path = out_dir / "radius" / f"{parse_spec(dataset).slug}_curves.png"
         plot_robustness(records, path)
         figures.append(path)
-    return lines, figures
+    return lines, figures, {title: tau for title, (tau, _) in taus.items()}
 
 
 def _standing(clean: stats.Estimate | None, seeds: int, level: DataLevel | None) -> str:
@@ -196,15 +230,17 @@ def radius_section(pairs: Sequence[tuple[Run, Any]], runs: Sequence[Run], out_di
     curves = robustness_curves(pairs)
     datasets = sorted({d for d, _ in curves}, key=dataset_order)
     lines, figures = [], []
+    taus: dict[str, dict[str, stats.Estimate]] = {}
     for dataset in datasets:
         sweeps = _by_sweep(curves, dataset)
         if "min_q" not in sweeps or sum(m.adversary for m in sweeps["min_q"]) < 2:
             continue
-        part, figs = _dataset_section(dataset, sweeps, runs, pairs, out_dir)
+        part, figs, taus[dataset] = _dataset_section(dataset, sweeps, runs, pairs, out_dir)
         lines += part
         figures += figs
     if not lines:
         return [], []
+    lines += offline_verdict(taus)
     head = ["## Radius study", "",
             "Per dataset, ReBRAC and each RAORL radius (`eps=... std`: a fraction of the state std per dimension; "
             "without `std`: of the mean |s'-s|, the paper's unit). Clean score: the min-Q sweep's eps 0 point. "
