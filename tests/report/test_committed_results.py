@@ -20,6 +20,8 @@ RESULTS_BLOCKS: tuple[tuple[Path, str | None], ...] = (
 unnamed)."""
 DOC_BLOCKS = ((Path("results/antmaze_cpu"), Path("docs/antmaze_cpu.md")),)
 """The docs that hold an (unnamed) block of a sweep."""
+ADVICE_BLOCKS = ((Path("results/radius_study"), Path("README.md"), "radius_study"),)
+"""(sweep, file, block name) of the radius study's advice (``raorl report --part radius-advice``)."""
 REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path("results/antmaze_cpu"),
             Path("results/radius_study"), Path("results/rorl_cpu"))
 """Every sweep whose committed report must regenerate unchanged; for a sweep still landing the report lists the
@@ -56,6 +58,16 @@ def test_doc_block_is_regenerated_unchanged(results: Path, doc: Path, tmp_path: 
     (tmp_path / doc).parent.mkdir(parents=True, exist_ok=True)
     shutil.copy(ROOT / doc, tmp_path / doc)
     report_in(tmp_path, results, doc)
+    assert (tmp_path / doc).read_text() == (ROOT / doc).read_text()
+
+
+@pytest.mark.parametrize(("results", "doc", "block"), ADVICE_BLOCKS, ids=str)
+def test_advice_block_is_regenerated_unchanged(results: Path, doc: Path, block: str, tmp_path: Path) -> None:
+    copy_results(results, tmp_path)
+    shutil.copy(ROOT / doc, tmp_path / doc)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(tmp_path)
+        make_report(results, readme=doc, block=block, part="radius-advice")
     assert (tmp_path / doc).read_text() == (ROOT / doc).read_text()
 
 

@@ -4,8 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import tyro
+
+
+ReadmePart = Literal["summary", "radius-advice"]
+"""What a generated README block holds (ReportArgs.part)."""
 
 
 @dataclass(frozen=True)
@@ -23,3 +28,7 @@ class ReportArgs:
     block: str | None = None
     """With --readme: rewrite the block between `<!-- raorl report BLOCK: start -->` and
     `<!-- raorl report BLOCK: end -->` instead, so one file can hold the blocks of several sweeps."""
+    part: ReadmePart = "summary"
+    """With --readme, what the block gets: summary (the progress, claims, tables and figure links above) or
+    radius-advice (a radius study's few lines: on each dataset the radius that made ReBRAC degrade less under the
+    min-Q attack without leaving the data's level, or that none did, and whether an offline score can choose eps)."""

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +33,7 @@ from raorl.data.spec import parse as parse_spec
 from raorl.jsonl import read_rows
 from raorl.markdown import table
 from raorl.report.claims import compare
-from raorl.report.learned import DataLevel, data_levels, standing
+from raorl.report.learned import DataLevel, Standing, data_levels, standing
 from raorl.report.runs import Method, Run
 from raorl.report.scores import dataset_order
 from raorl.report.tables import SeedKey, robustness_curves
@@ -125,54 +126,116 @@ def best_variant(min_q: Mapping[Method, Any]) -> Method | None:
     return min((m for v, m in scored if v == best), key=lambda m: (m.eps if m.eps is not None else 0.0))
 
 
-def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs: Sequence[Run],
-                     pairs: Sequence[tuple[Run, Any]], out_dir: Path
-                     ) -> tuple[list[str], list[Path], dict[str, stats.Estimate]]:
-    """The dataset's lines, figures and offline scores' taus (:func:`offline_taus`, without the agent counts)."""
+@dataclass(frozen=True)
+class Reading:
+    """One method's line of a dataset's radius-study table, as the spec's rules read it."""
+
+    method: Method
+    seeds: int
+    """Agents with a clean score (the min-Q sweep's eps 0 point)."""
+    clean: stats.Estimate | None
+    standing: Standing | None
+    """The clean score's interval against the data's level; None without a level or with too few seeds."""
+    areas: dict[str, stats.Estimate | None]
+    """Sweep name (SWEEPS) -> the area's estimate, for the sweeps run on this dataset."""
+    p_drop: stats.Estimate | None = None
+    """P(drop < ReBRAC's) under the min-Q attack; None for ReBRAC itself or too few seeds."""
+    drop_verdict: str | None = None
+    """held / did not hold / inconclusive, or "not testable" where the attack raised both methods' scores."""
+    cost: stats.Estimate | None = None
+    """ReBRAC's mean clean score minus this method's."""
+    p_clean: stats.Estimate | None = None
+    """P(clean > ReBRAC)."""
+    p_area: stats.Estimate | None = None
+    """P(min-Q area > ReBRAC's): whether the policy scores more under the attack, not only drops less."""
+
+
+@dataclass(frozen=True)
+class DatasetReading:
+    """A dataset's radius study: ReBRAC, every RAORL variant, the best radius and the offline scores' taus."""
+
+    dataset: str
+    steps: tuple[int, ...]
+    """The updates its runs were trained for."""
+    level: DataLevel | None
+    base: Reading
+    variants: tuple[Reading, ...]
+    best: Method | None
+    taus: dict[str, tuple[stats.Estimate, int]]
+    """Offline score title -> (tau, agents) (:func:`offline_taus`)."""
+
+
+def read_dataset(dataset: str, sweeps: Mapping[str, Mapping[Method, Any]], runs: Sequence[Run]) -> DatasetReading | None:
+    """The dataset's readings by the spec's rules; None without a ReBRAC min-Q curve that has its eps 0 point."""
     min_q = sweeps["min_q"]
     base = next((m for m in min_q if not m.adversary), None)
     if base is None or 0.0 not in min_q[base].points:
-        return [], [], {}
+        return None
     clean = {m: c.points.get(0.0, {}) for m, c in min_q.items()}
-    methods = sorted(min_q, key=_order)
-    level = data_levels([r for r in runs if r.dataset == dataset]).get(dataset)
-    header = ["Method", "clean score", "clean vs the data", *(title for name, title in SWEEPS if name in sweeps),
-              "P(drop < ReBRAC's), min-Q", "clean cost vs ReBRAC", "P(clean > ReBRAC)"]
-    rows = []
-    for m in methods:
+    mine = [r for r in runs if r.dataset == dataset]
+    level = data_levels(mine).get(dataset)
+    readings = []
+    for m in sorted(min_q, key=_order):
         estimate = _estimate(clean[m])
-        cells = [m.label(), _text(estimate), _standing(estimate, len(clean[m]), level)]
-        cells += [_text(_estimate(sweeps[name][m].areas())) if m in sweeps[name] else "–"
-                  for name, _ in SWEEPS if name in sweeps]
-        if m == base:
-            cells += ["(reference)", "–", "–"]
-        else:
+        judged = None if estimate is None or level is None else standing(estimate, level.level, len(clean[m]))
+        areas = {name: _estimate(sweeps[name][m].areas()) if m in sweeps[name] else None
+                 for name, _ in SWEEPS if name in sweeps}
+        reading = Reading(m, len(clean[m]), estimate, judged, areas)
+        if m != base:
             c = compare({dataset: ({k: -v for k, v in min_q[m].drops().items()},
                                    {k: -v for k, v in min_q[base].drops().items()})}, m, base)
-            if c is None:
-                cells.append("–")
-            elif c.x.mean() > 0 and c.y.mean() > 0:  # the attack raised both: "degrades less" means nothing
-                cells.append(f"{c.improvement.text(2)} not testable")
-            else:
-                cells.append(f"{c.improvement.text(2)} {stats.verdict(c.improvement)}")
+            p_clean = compare({dataset: (clean[m], clean[base])}, m, base)
+            p_area = compare({dataset: (min_q[m].areas(), min_q[base].areas())}, m, base)
             enough = len(clean[m]) >= 2 and len(clean[base]) >= 2
-            cells.append(_difference(clean[base], clean[m]).text() if enough else "–")
-            p = compare({dataset: (clean[m], clean[base])}, m, base)
-            cells.append("–" if p is None else p.improvement.text(2))
+            reading = dataclasses.replace(
+                reading, p_drop=None if c is None else c.improvement,
+                # the attack raised both: "degrades less" means nothing
+                drop_verdict=None if c is None else "not testable" if c.x.mean() > 0 and c.y.mean() > 0
+                else stats.verdict(c.improvement),
+                cost=_difference(clean[base], clean[m]) if enough else None,
+                p_clean=None if p_clean is None else p_clean.improvement,
+                p_area=None if p_area is None else p_area.improvement)
+        readings.append(reading)
+    return DatasetReading(dataset, tuple(sorted({r.steps for r in mine})), level,
+                          next(r for r in readings if r.method == base),
+                          tuple(r for r in readings if r.method != base), best_variant(min_q),
+                          offline_taus(mine, min_q))
+
+
+def _dataset_lines(reading: DatasetReading, sweeps: Mapping[str, Any]) -> list[str]:
+    header = ["Method", "clean score", "clean vs the data", *(title for name, title in SWEEPS if name in sweeps),
+              "P(drop < ReBRAC's), min-Q", "P(min-Q area > ReBRAC's)", "clean cost vs ReBRAC", "P(clean > ReBRAC)"]
+    level = reading.level
+    rows = []
+    for r in (reading.base, *reading.variants):
+        cells = [r.method.label(), _text(r.clean),
+                 "–" if r.standing is None or level is None else f"{r.standing} ({level.level:.1f})",
+                 *(_text(a) for a in r.areas.values())]
+        if r is reading.base:
+            cells += ["(reference)", "–", "–", "–"]
+        else:
+            cells += ["–" if r.p_drop is None else f"{r.p_drop.text(2)} {r.drop_verdict}",
+                      "–" if r.p_area is None else f"{r.p_area.text(2)} {stats.verdict(r.p_area)}", _text(r.cost),
+                      "–" if r.p_clean is None else r.p_clean.text(2)]
         rows.append(cells)
-    best = best_variant(min_q)
-    lines = [f"### {dataset}", "", *table(header, rows), ""]
-    if best is not None:
-        lines += [f"Best radius by mean min-Q area: {best.label()}.", ""]
-    taus = offline_taus([r for r in runs if r.dataset == dataset], min_q)
-    for title, (tau, agents) in taus.items():
+    lines = [f"### {reading.dataset}", "", *table(header, rows), ""]
+    if reading.best is not None:
+        lines += [f"Best radius by mean min-Q area: {reading.best.label()}.", ""]
+    for title, (tau, agents) in reading.taus.items():
         lines.append(f"- offline score {title}: Kendall tau with the min-Q area {tau.text(2)} over "
                      f"{agents} agents (positive: a smaller score ranks a more robust agent higher).")
-    if taus:
+    if reading.taus:
         lines.append("")
-    figures = [_trade_off_figure(dataset, sweeps, clean, base, level, out_dir)]
+    return lines
+
+
+def _dataset_figures(reading: DatasetReading, sweeps: Mapping[str, Mapping[Method, Any]],
+                     pairs: Sequence[tuple[Run, Any]], out_dir: Path) -> list[Path]:
+    dataset, min_q = reading.dataset, sweeps["min_q"]
+    clean = {m: c.points.get(0.0, {}) for m, c in min_q.items()}
+    figures = [_trade_off_figure(dataset, sweeps, clean, reading.base.method, reading.level, out_dir)]
     paper = next((m for m in min_q if m.adversary and m.eps is None and m.alpha is None), None)
-    shown = {m for m in (base, paper, best) if m is not None}
+    shown = {m for m in (reading.base.method, paper, reading.best) if m is not None}
     records = [dataclasses.replace(rec, run=run.method.label(), run_dir=run.method.label()) for run, rec in pairs
                if run.dataset == dataset and run.method in shown and rec.condition.magnitude is not None
                and rec.condition.label.split()[0] in ("min_q", "mass", "friction")]
@@ -182,14 +245,7 @@ def _dataset_section(dataset: str, sweeps: dict[str, Mapping[Method, Any]], runs
         path = out_dir / "radius" / f"{parse_spec(dataset).slug}_curves.png"
         plot_robustness(records, path)
         figures.append(path)
-    return lines, figures, {title: tau for title, (tau, _) in taus.items()}
-
-
-def _standing(clean: stats.Estimate | None, seeds: int, level: DataLevel | None) -> str:
-    """The clean score's standing against the data's level (:func:`raorl.report.learned.standing`), with the level;
-    "–" without a recorded level or with too few seeds."""
-    judged = None if clean is None or level is None else standing(clean, level.level, seeds)
-    return "–" if judged is None else f"{judged} ({level.level:.1f})"
+    return figures
 
 
 def _text(est: stats.Estimate | None) -> str:
@@ -224,29 +280,40 @@ def _trade_off_figure(dataset: str, sweeps: dict[str, Mapping[Method, Any]], cle
     return path
 
 
-def radius_section(pairs: Sequence[tuple[Run, Any]], runs: Sequence[Run], out_dir: Path) -> tuple[list[str], list[Path]]:
-    """The study's section and its trade-off figures; empty where no dataset has ReBRAC beside two or more RAORL
-    variants under the min-Q attack (not a radius study)."""
+def study_readings(pairs: Sequence[tuple[Run, Any]], runs: Sequence[Run]
+                   ) -> list[tuple[DatasetReading, dict[str, Mapping[Method, Any]]]]:
+    """Each dataset that is a radius study (ReBRAC beside two or more RAORL variants under the min-Q attack), read,
+    with its sweeps' curves."""
     curves = robustness_curves(pairs)
-    datasets = sorted({d for d, _ in curves}, key=dataset_order)
-    lines, figures = [], []
-    taus: dict[str, dict[str, stats.Estimate]] = {}
-    for dataset in datasets:
+    out = []
+    for dataset in sorted({d for d, _ in curves}, key=dataset_order):
         sweeps = _by_sweep(curves, dataset)
         if "min_q" not in sweeps or sum(m.adversary for m in sweeps["min_q"]) < 2:
             continue
-        part, figs, taus[dataset] = _dataset_section(dataset, sweeps, runs, pairs, out_dir)
-        lines += part
-        figures += figs
-    if not lines:
+        reading = read_dataset(dataset, sweeps, runs)
+        if reading is not None:
+            out.append((reading, sweeps))
+    return out
+
+
+def radius_section(studied: Sequence[tuple[DatasetReading, dict[str, Mapping[Method, Any]]]],
+                   pairs: Sequence[tuple[Run, Any]], out_dir: Path) -> tuple[list[str], list[Path]]:
+    """The study's section and its figures (``studied``: :func:`study_readings`); empty without a radius study."""
+    if not studied:
         return [], []
-    lines += offline_verdict(taus)
+    lines, figures = [], []
+    for reading, sweeps in studied:
+        lines += _dataset_lines(reading, sweeps)
+        figures += _dataset_figures(reading, sweeps, pairs, out_dir)
+    lines += offline_verdict({r.dataset: {t: tau for t, (tau, _) in r.taus.items()} for r, _ in studied})
     head = ["## Radius study", "",
             "Per dataset, ReBRAC and each RAORL radius (`eps=... std`: a fraction of the state std per dimension; "
             "without `std`: of the mean |s'-s|, the paper's unit). Clean score: the min-Q sweep's eps 0 point. "
             "Areas: each agent's mean score along the sweep. P(drop < ReBRAC's): the probability that the "
             "variant's drop from eps 0 to its mean over the larger radii is smaller than ReBRAC's (held above 0.5, "
-            "did not hold below, inconclusive when the interval contains 0.5). Clean cost: ReBRAC's mean clean "
+            "did not hold below, inconclusive when the interval contains 0.5). P(min-Q area > ReBRAC's): the same on the "
+            "areas, judged the same way: whether the variant scores more under the attack, not only drops less from "
+            "a lower start. Clean cost: ReBRAC's mean clean "
             "score minus the variant's. Clean vs the data: the clean score's interval against the training data's own "
             "level (in brackets); a variant below it has not learned, and its smaller drop under the attack is no "
             "evidence of robustness. All intervals 95% bootstrap (rliable's stratified bootstrap over seeds).",

@@ -1,0 +1,124 @@
+"""The radius study read as advice, in a few lines a README can hold: on each dataset, which training radius made
+ReBRAC degrade less under the min-Q attack without leaving the data's level, or that none did, and whether eps
+can be chosen from data alone. Every statement is one of the spec's verdicts (configs/sweeps/radius_study.yaml),
+as :mod:`raorl.report.radius` computes them; nothing here judges anew."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from raorl import stats
+from raorl.markdown import count
+from raorl.report.radius import DatasetReading, Reading, offline_verdict
+
+LEARNED = ("above the data", "at the data's level")
+"""Clean-score standings that count as having learned (the report's rule for the base algorithms)."""
+
+
+def _seeds(reading: DatasetReading) -> str:
+    counts = {r.method.label(): r.seeds for r in (reading.base, *reading.variants)}
+    if len(set(counts.values())) == 1:
+        return f"{count(next(iter(counts.values())), 'seed')} each"
+    return "seeds: " + ", ".join(f"{label} {n}" for label, n in counts.items())
+
+
+def _text(estimate: stats.Estimate | None, digits: int = 1) -> str:
+    return "–" if estimate is None else estimate.text(digits)
+
+
+def _area(r: Reading) -> str:
+    return _text(r.areas.get("min_q"))
+
+
+def _labels(readings: Sequence[Reading]) -> str:
+    return ", ".join(r.method.label() for r in readings)
+
+
+def _verdict(p: stats.Estimate | None) -> str | None:
+    return None if p is None else stats.verdict(p)
+
+
+@dataclass(frozen=True)
+class Sorted:
+    """A judged dataset's RAORL variants by what their verdicts say (each list in the table's order)."""
+
+    helped: tuple[Reading, ...]
+    """Degrades less (P(drop < ReBRAC's) held), scores more under the attack (P(min-Q area > ReBRAC's) held),
+    clean score at the data's level or above."""
+    lower: tuple[Reading, ...]
+    """Degrades less and learned, but not shown to score more under the attack: a smaller drop from a lower start."""
+    cautious: tuple[Reading, ...]
+    """Degrades less with its clean score below the data's: not learned (the paper's over-caution, Sec. 4.3)."""
+    worse: tuple[Reading, ...]
+    """Degrades more than ReBRAC (P(drop < ReBRAC's) did not hold)."""
+
+    @property
+    def pick(self) -> Reading | None:
+        """The radius to train with: the helped variant with the highest mean min-Q area."""
+        return max(self.helped, key=lambda v: v.areas["min_q"].value) if self.helped else None
+
+
+def sort_variants(reading: DatasetReading) -> Sorted | None:
+    """The variants sorted by their verdicts; None where ReBRAC is not judged to have learned (too few seeds, no
+    data level, or below the data), as the spec counts results only where the base has learned."""
+    if reading.base.standing not in LEARNED:
+        return None
+    held = [v for v in reading.variants if v.drop_verdict == "held"]
+    learned = [v for v in held if v.standing in LEARNED]
+    helped = [v for v in learned if _verdict(v.p_area) == "held" and v.areas.get("min_q") is not None]
+    return Sorted(tuple(helped), tuple(v for v in learned if v not in helped),
+                  tuple(v for v in held if v.standing not in LEARNED),
+                  tuple(v for v in reading.variants if v.drop_verdict == "did not hold"))
+
+
+def dataset_advice(reading: DatasetReading) -> str:
+    """One line: the dataset, its budget and seeds, and what the verdicts say a user should train with there
+    (:class:`Sorted`)."""
+    base = reading.base
+    head = f"- **{reading.dataset}** ({', '.join(f'{s:,}' for s in reading.steps)} updates, {_seeds(reading)}): "
+    verdicts = sort_variants(reading)
+    if verdicts is None:
+        if base.standing is None:
+            return head + "not judged yet (fewer than 3 ReBRAC seeds, or no data level recorded)."
+        return head + f"ReBRAC did not learn here (clean {_text(base.clean)}), so nothing is judged."
+    pick = verdicts.pick
+    if pick is not None:
+        text = (f"train with {pick.method.label()}: it degrades less than ReBRAC under the min-Q attack and scores "
+                f"more under it (min-Q area {_area(pick)} against ReBRAC's {_area(base)}; P(area > ReBRAC's) "
+                f"{_text(pick.p_area, 2)}), at a clean cost of {_text(pick.cost)}.")
+    else:
+        best = next((v for v in reading.variants if v.method == reading.best), None)
+        text = ("none helped: no radius made ReBRAC degrade less and score more under the min-Q attack with its "
+                "clean score at the data's level or above")
+        text += (f"; the best min-Q area, {best.method.label()}'s {_area(best)}, against ReBRAC's {_area(base)}, "
+                 f"at a clean cost of {_text(best.cost)}." if best is not None else ".")
+    if verdicts.lower:
+        text += (f" {_labels(verdicts.lower)} dropped less from a lower clean score without scoring more under the "
+                 f"attack (min-Q area {', '.join(_area(v) for v in verdicts.lower)}).")
+    if verdicts.cautious:
+        text += f" {_labels(verdicts.cautious)} dropped less only with its clean score below the data's (over-caution)."
+    if verdicts.worse:
+        text += f" {_labels(verdicts.worse)} degraded more than ReBRAC."
+    return head + text
+
+
+def advice(readings: Sequence[DatasetReading], report_link: str) -> list[str]:
+    """The few lines: a lead naming the rule and where the tables are, one line per dataset, the offline verdict and
+    a last line in short."""
+    offline = offline_verdict({r.dataset: {t: tau for t, (tau, _) in r.taus.items()} for r in readings})
+    chosen = next((line for line in offline if line.startswith("Recommended: ")), None)
+    picks = [(r.dataset, v.pick) for r in readings if (v := sort_variants(r)) is not None and v.pick is not None]
+    short = ("; ".join(f"{pick.method.label()} helped on {d}" for d, pick in picks) if picks else
+             "no radius helped on any dataset judged so far: at this budget the relaxed adversary buys no measurable "
+             "robustness over ReBRAC under the min-Q attack")
+    lines = ["", "**Which radius to train RAORL with** (ReBRAC base at batch 256; 95% bootstrap intervals over seeds; "
+             "a radius helped where it degrades less and scores more than ReBRAC under the min-Q attack, each judged "
+             f"on P(X > ReBRAC) with its interval above 0.5, its clean score at the data's level or above; full "
+             f"tables: {report_link}):", "", *map(dataset_advice, readings)]
+    if chosen is not None:
+        lines.append(f"- **Choosing eps without a simulator** (`raorl offline-robustness`): "
+                     + (f"{chosen[len('Recommended: '):].rstrip('.')} ranks the agents' min-Q robustness on every "
+                        "dataset." if "none" not in chosen else "no offline score ranks the agents on every dataset, "
+                        "so none is recommended."))
+    return [*lines, f"- **In short**: {short}.", ""]

@@ -1,0 +1,102 @@
+"""raorl.report.radius_advice: the radius study's few README lines, from readings whose verdicts are set by hand,
+and the README block `raorl report --part radius-advice` writes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from raorl.report import make_report
+from raorl.report.learned import DataLevel
+from raorl.report.radius import DatasetReading, Reading
+from raorl.report.radius_advice import advice, dataset_advice, sort_variants
+from raorl.report.runs import Method
+from raorl.stats import Estimate
+from tests.report.test_radius import variant
+
+BASE = Method("rebrac", False)
+DROP = "critic's value drop / |Q|"
+
+
+def est(value: float, half: float = 1.0) -> Estimate:
+    return Estimate(value, value - half, value + half)
+
+
+def reading(eps: float, clean: float, area: float, p_drop: float, p_area: float,
+            standing: str = "above the data") -> Reading:
+    """A variant whose intervals are +-0.1 around the given probabilities: above 0.5 holds, below does not."""
+    return Reading(Method("rebrac", True, eps=eps, eps_unit="state_std"), 5, est(clean), standing,  # type: ignore[arg-type]
+                   {"min_q": est(area)}, p_drop=est(p_drop, 0.1),
+                   drop_verdict="held" if p_drop > 0.6 else "did not hold" if p_drop < 0.4 else "inconclusive",
+                   cost=est(90.0 - clean), p_area=est(p_area, 0.1))
+
+
+def study(*variants: Reading, base_standing: str | None = "above the data",
+          taus: dict[str, tuple[Estimate, int]] | None = None) -> DatasetReading:
+    base = Reading(BASE, 5, est(90.0), base_standing, {"min_q": est(50.0)})  # type: ignore[arg-type]
+    best = max(variants, key=lambda v: v.areas["min_q"].value).method
+    return DatasetReading("raorl/walker2d/medium-expert-v0", (60_000,), DataLevel(57.1, 1), base, variants, best,
+                          taus or {})
+
+
+def test_a_radius_helps_only_where_it_drops_less_scores_more_and_has_learned() -> None:
+    helped = reading(0.01, 88.0, 60.0, 0.9, 0.9)
+    lower = reading(0.1, 70.0, 45.0, 0.9, 0.1)        # drops less from a lower clean score: no gain under attack
+    cautious = reading(0.3, 30.0, 28.0, 0.9, 0.1, standing="below the data")
+    worse = reading(0.03, 89.0, 40.0, 0.2, 0.2)
+    verdicts = sort_variants(study(helped, lower, cautious, worse))
+    assert verdicts is not None
+    assert (verdicts.helped, verdicts.lower, verdicts.cautious, verdicts.worse) == (
+        (helped,), (lower,), (cautious,), (worse,))
+    assert verdicts.pick == helped
+    line = dataset_advice(study(helped, lower, cautious, worse))
+    assert line.startswith("- **raorl/walker2d/medium-expert-v0** (60,000 updates, 5 seeds each): train with "
+                           "RAORL (eps=0.01 std): ")
+    assert "min-Q area 60.0 [59.0, 61.0] against ReBRAC's 50.0 [49.0, 51.0]" in line
+    assert "at a clean cost of 2.0 [1.0, 3.0]" in line
+    assert "RAORL (eps=0.1 std) dropped less from a lower clean score" in line
+    assert "RAORL (eps=0.3 std) dropped less only with its clean score below the data's (over-caution)" in line
+    assert line.endswith("RAORL (eps=0.03 std) degraded more than ReBRAC.")
+
+
+def test_none_helped_names_the_best_area_and_the_short_line_says_so() -> None:
+    inconclusive = reading(0.01, 88.0, 49.0, 0.5, 0.5)
+    lower = reading(0.1, 70.0, 45.0, 0.9, 0.1)
+    taus = {DROP: (Estimate(0.3, 0.1, 0.5), 25)}
+    lines = advice([study(inconclusive, lower, taus=taus)], "[r](r)")
+    line = next(ln for ln in lines if ln.startswith("- **raorl/"))
+    assert "none helped" in line and "the best min-Q area, RAORL (eps=0.01 std)'s 49.0 [48.0, 50.0]" in line
+    # one dataset whose tau's interval is above 0: the score is recommended there (the rule: every dataset)
+    assert f"- **Choosing eps without a simulator** (`raorl offline-robustness`): {DROP} ranks the agents' " \
+           "min-Q robustness on every dataset." in lines
+    assert lines[-2].startswith("- **In short**: no radius helped on any dataset judged so far")
+
+
+def test_nothing_is_judged_where_rebrac_has_not_learned() -> None:
+    v = reading(0.01, 88.0, 60.0, 0.9, 0.9)
+    assert sort_variants(study(v, v, base_standing="below the data")) is None
+    assert "ReBRAC did not learn here (clean 90.0 [89.0, 91.0]), so nothing is judged." in dataset_advice(
+        study(v, v, base_standing="below the data"))
+    assert "not judged yet" in dataset_advice(study(v, v, base_standing=None))
+    assert "In short**: no radius helped" in advice([study(v, v, base_standing=None)], "x")[-2]
+
+
+def test_the_readme_block_holds_the_advice_and_a_results_dir_without_a_study_is_refused(tmp_path: Path) -> None:
+    root = tmp_path / "study"
+    variant(root, "base", None, [90.0, 92.0, 94.0], [50.0, 52.0, 54.0], adversary=False)
+    variant(root, "paper", None, [91.0, 92.0, 93.0], [51.0, 52.0, 53.0])
+    variant(root, "wide", 0.1, [89.0, 90.0, 91.0], [80.0, 81.0, 82.0])   # drops 9 against 40, scores more: helps
+    readme = tmp_path / "README.md"
+    readme.write_text("# x\n\n<!-- raorl report radius: start -->\nSTALE\n<!-- raorl report radius: end -->\nkept\n")
+    make_report(root, readme=readme, block="radius", part="radius-advice")
+    text = readme.read_text()
+    assert "STALE" not in text and text.endswith("<!-- raorl report radius: end -->\nkept\n")
+    assert f"Generated by `raorl report {root} --readme {readme} --block radius --part radius-advice` from 3 runs." \
+           in text
+    assert "[study/report/report.md](study/report/report.md)" in text
+    assert "train with RAORL (eps=0.1 std)" in text and "**In short**: RAORL (eps=0.1 std) helped on " in text
+    plain = tmp_path / "plain"
+    variant(plain, "base", None, [90.0, 92.0, 94.0], [50.0, 52.0, 54.0], adversary=False)
+    with pytest.raises(ValueError, match=r"plain: no radius study to advise from .*leave out --part radius-advice"):
+        make_report(plain, readme=readme, block="radius", part="radius-advice")
