@@ -6,6 +6,8 @@ spec wrote before the runs.
 * areas: each agent's mean score along the min-Q, random, mass and friction sweeps (:meth:`Curve.areas`);
 * "degrades less under the min-Q attack": P(variant's drop < ReBRAC's) on each agent's drop from eps 0 to its
   mean over the larger radii (as :mod:`raorl.report.claims` judges it), on that dataset's seeds;
+* scores more under the attack: P(variant's min-Q area > ReBRAC's), judged the same way (a smaller drop from a
+  lower clean score is not robustness; :mod:`raorl.report.radius_advice` reads both);
 * clean cost: ReBRAC's mean clean score minus the variant's, with the 95% interval of the difference (each
   method's agents resampled independently), and P(variant > ReBRAC) on clean scores;
 * clean vs the data: the clean score's interval against the training data's level (config.json's data.level), as
@@ -14,7 +16,8 @@ spec wrote before the runs.
   no evidence of robustness;
 * best radius: the variant with the highest mean min-Q area (ties: the smaller radius);
 * offline scores (``raorl offline-robustness``, where the runs have them): Kendall's tau between each agent's
-  negated offline score and its min-Q area, over all agents of the dataset.
+  negated offline score and its min-Q area, over all agents of the dataset; a score is recommended for choosing
+  eps where its tau's interval lies above 0 on every dataset.
 """
 
 from __future__ import annotations
