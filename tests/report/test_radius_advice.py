@@ -3,12 +3,13 @@ and the README block `raorl report --part radius-advice` writes."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
 
 from raorl.report import make_report
-from raorl.report.learned import DataLevel
+from raorl.report.learned import DataLevel, Standing
 from raorl.report.radius import DatasetReading, Reading
 from raorl.report.radius_advice import advice, dataset_advice, sort_variants
 from raorl.report.runs import Method
@@ -24,20 +25,20 @@ def est(value: float, half: float = 1.0) -> Estimate:
 
 
 def reading(eps: float, clean: float, area: float, p_drop: float, p_area: float,
-            standing: str = "above the data") -> Reading:
+            standing: Standing = "above the data") -> Reading:
     """A variant whose intervals are +-0.1 around the given probabilities: above 0.5 holds, below does not."""
-    return Reading(Method("rebrac", True, eps=eps, eps_unit="state_std"), 5, est(clean), standing,  # type: ignore[arg-type]
+    return Reading(Method("rebrac", True, eps=eps, eps_unit="state_std"), 5, est(clean), standing,
                    {"min_q": est(area)}, p_drop=est(p_drop, 0.1),
                    drop_verdict="held" if p_drop > 0.6 else "did not hold" if p_drop < 0.4 else "inconclusive",
                    cost=est(90.0 - clean), p_area=est(p_area, 0.1))
 
 
-def study(*variants: Reading, base_standing: str | None = "above the data",
+def study(*variants: Reading, base_final: tuple[float, int] | None = (90.0, 5),
           taus: dict[str, tuple[Estimate, int]] | None = None) -> DatasetReading:
-    base = Reading(BASE, 5, est(90.0), base_standing, {"min_q": est(50.0)})  # type: ignore[arg-type]
+    base = Reading(BASE, 5, est(90.0), "above the data", {"min_q": est(50.0)})
     best = max(variants, key=lambda v: v.areas["min_q"].value).method
     return DatasetReading("raorl/walker2d/medium-expert-v0", (60_000,), DataLevel(57.1, 1), base, variants, best,
-                          taus or {})
+                          taus or {}, base_final)
 
 
 def test_a_radius_helps_only_where_it_drops_less_scores_more_and_has_learned() -> None:
@@ -73,13 +74,20 @@ def test_none_helped_names_the_best_area_and_the_short_line_says_so() -> None:
     assert lines[-2].startswith("- **In short**: no radius helped on any dataset judged so far")
 
 
-def test_nothing_is_judged_where_rebrac_has_not_learned() -> None:
+def test_nothing_is_judged_where_rebrac_has_not_learned_or_seeds_are_missing() -> None:
     v = reading(0.01, 88.0, 60.0, 0.9, 0.9)
-    assert sort_variants(study(v, v, base_standing="below the data")) is None
-    assert "ReBRAC did not learn here (clean 90.0 [89.0, 91.0]), so nothing is judged." in dataset_advice(
-        study(v, v, base_standing="below the data"))
-    assert "not judged yet" in dataset_advice(study(v, v, base_standing=None))
-    assert "In short**: no radius helped" in advice([study(v, v, base_standing=None)], "x")[-2]
+    # the spec's rule: ReBRAC's mean final score at least the data's level (57.1), over 3 or more finished seeds
+    assert sort_variants(study(v, v, base_final=(50.0, 5))) is None
+    assert "ReBRAC did not learn here (mean final score 50.0 against the data's 57.1), so nothing is judged." in \
+        dataset_advice(study(v, v, base_final=(50.0, 5)))
+    assert sort_variants(study(v, v, base_final=(57.1, 3))) is not None
+    for unjudged in (None, (90.0, 2)):
+        assert "not judged yet (fewer than 3 finished ReBRAC seeds" in dataset_advice(study(v, v, base_final=unjudged))
+    assert "In short**: no radius helped" in advice([study(v, v, base_final=None)], "x")[-2]
+    # a variant without a verdict yet (fewer than 3 seeds) is named, not counted as not helping
+    pending = dataclasses.replace(reading(0.03, 85.0, 40.0, 0.5, 0.5), p_drop=None, drop_verdict=None)
+    assert dataset_advice(study(v, pending)).endswith("Not judged yet (fewer than 3 seeds): RAORL (eps=0.03 std).")
+    assert "not judged yet (fewer than 3 seeds of every RAORL radius)" in dataset_advice(study(pending, pending))
 
 
 def test_the_readme_block_holds_the_advice_and_a_results_dir_without_a_study_is_refused(tmp_path: Path) -> None:

@@ -36,9 +36,9 @@ from raorl.data.spec import parse as parse_spec
 from raorl.jsonl import read_rows
 from raorl.markdown import table
 from raorl.report.claims import compare
-from raorl.report.learned import DataLevel, Standing, data_levels, standing
+from raorl.report.learned import MIN_SEEDS, DataLevel, Standing, data_levels, standing
 from raorl.report.runs import Method, Run
-from raorl.report.scores import dataset_order
+from raorl.report.scores import dataset_order, final_scores
 from raorl.report.tables import SeedKey, robustness_curves
 from raorl.robustness.offline import OFFLINE_FILE
 
@@ -166,6 +166,17 @@ class DatasetReading:
     best: Method | None
     taus: dict[str, tuple[stats.Estimate, int]]
     """Offline score title -> (tau, agents) (:func:`offline_taus`)."""
+    base_final: tuple[float, int] | None = None
+    """ReBRAC's mean final score (last evaluation) over its finished seeds, and their number: the spec counts
+    results only where this is at least the data's level."""
+
+    @property
+    def base_learned(self) -> bool | None:
+        """The spec's rule: ReBRAC's mean final score at least the data's level; None with fewer than MIN_SEEDS
+        finished seeds or no recorded level."""
+        if self.base_final is None or self.level is None or self.base_final[1] < MIN_SEEDS:
+            return None
+        return self.base_final[0] >= self.level.level
 
 
 def read_dataset(dataset: str, sweeps: Mapping[str, Mapping[Method, Any]], runs: Sequence[Run]) -> DatasetReading | None:
@@ -199,10 +210,12 @@ def read_dataset(dataset: str, sweeps: Mapping[str, Mapping[Method, Any]], runs:
                 p_clean=None if p_clean is None else p_clean.improvement,
                 p_area=None if p_area is None else p_area.improvement)
         readings.append(reading)
+    final = final_scores([r for r in mine if r.method == base], finished_only=True).get((dataset, base))
     return DatasetReading(dataset, tuple(sorted({r.steps for r in mine})), level,
                           next(r for r in readings if r.method == base),
                           tuple(r for r in readings if r.method != base), best_variant(min_q),
-                          offline_taus(mine, min_q))
+                          offline_taus(mine, min_q),
+                          None if final is None else (float(np.mean(list(final.per_seed.values()))), len(final.per_seed)))
 
 
 def _dataset_lines(reading: DatasetReading, sweeps: Mapping[str, Any]) -> list[str]:

@@ -60,9 +60,9 @@ class Sorted:
 
 
 def sort_variants(reading: DatasetReading) -> Sorted | None:
-    """The variants sorted by their verdicts; None where ReBRAC is not judged to have learned (too few seeds, no
-    data level, or below the data), as the spec counts results only where the base has learned."""
-    if reading.base.standing not in LEARNED:
+    """The variants with a verdict, sorted by it; None where ReBRAC is not judged to have learned (the spec's rule:
+    its mean final score at least the data's level, over at least 3 finished seeds)."""
+    if not reading.base_learned:
         return None
     held = [v for v in reading.variants if v.drop_verdict == "held"]
     learned = [v for v in held if v.standing in LEARNED]
@@ -74,14 +74,18 @@ def sort_variants(reading: DatasetReading) -> Sorted | None:
 
 def dataset_advice(reading: DatasetReading) -> str:
     """One line: the dataset, its budget and seeds, and what the verdicts say a user should train with there
-    (:class:`Sorted`)."""
+    (:class:`Sorted`); variants without a verdict yet (fewer than 3 seeds) are named as such."""
     base = reading.base
     head = f"- **{reading.dataset}** ({', '.join(f'{s:,}' for s in reading.steps)} updates, {_seeds(reading)}): "
     verdicts = sort_variants(reading)
     if verdicts is None:
-        if base.standing is None:
-            return head + "not judged yet (fewer than 3 ReBRAC seeds, or no data level recorded)."
-        return head + f"ReBRAC did not learn here (clean {_text(base.clean)}), so nothing is judged."
+        if reading.base_learned is None:
+            return head + "not judged yet (fewer than 3 finished ReBRAC seeds, or no data level recorded)."
+        return head + (f"ReBRAC did not learn here (mean final score {reading.base_final[0]:.1f} against the "
+                       f"data's {reading.level.level:.1f}), so nothing is judged.")
+    pending = [v for v in reading.variants if v.drop_verdict is None]
+    if len(pending) == len(reading.variants):
+        return head + "not judged yet (fewer than 3 seeds of every RAORL radius)."
     pick = verdicts.pick
     if pick is not None:
         text = (f"train with {pick.method.label()}: it degrades less than ReBRAC under the min-Q attack and scores "
@@ -100,6 +104,8 @@ def dataset_advice(reading: DatasetReading) -> str:
         text += f" {_labels(verdicts.cautious)} dropped less only with its clean score below the data's (over-caution)."
     if verdicts.worse:
         text += f" {_labels(verdicts.worse)} degraded more than ReBRAC."
+    if pending:
+        text += f" Not judged yet (fewer than 3 seeds): {_labels(pending)}."
     return head + text
 
 
