@@ -6,6 +6,8 @@ spec wrote before the runs.
 * areas: each agent's mean score along the min-Q, random, mass and friction sweeps (:meth:`Curve.areas`);
 * "degrades less under the min-Q attack": P(variant's drop < ReBRAC's) on each agent's drop from eps 0 to its
   mean over the larger radii (as :mod:`raorl.report.claims` judges it), on that dataset's seeds;
+* scores more under the attack: P(variant's min-Q area > ReBRAC's), judged the same way (a smaller drop from a
+  lower clean score is not robustness; :mod:`raorl.report.radius_advice` reads both);
 * clean cost: ReBRAC's mean clean score minus the variant's, with the 95% interval of the difference (each
   method's agents resampled independently), and P(variant > ReBRAC) on clean scores;
 * clean vs the data: the clean score's interval against the training data's level (config.json's data.level), as
@@ -14,7 +16,8 @@ spec wrote before the runs.
   no evidence of robustness;
 * best radius: the variant with the highest mean min-Q area (ties: the smaller radius);
 * offline scores (``raorl offline-robustness``, where the runs have them): Kendall's tau between each agent's
-  negated offline score and its min-Q area, over all agents of the dataset.
+  negated offline score and its min-Q area, over all agents of the dataset; a score is recommended for choosing
+  eps where its tau's interval lies above 0 on every dataset.
 """
 
 from __future__ import annotations
@@ -33,9 +36,9 @@ from raorl.data.spec import parse as parse_spec
 from raorl.jsonl import read_rows
 from raorl.markdown import table
 from raorl.report.claims import compare
-from raorl.report.learned import DataLevel, Standing, data_levels, standing
+from raorl.report.learned import MIN_SEEDS, DataLevel, Standing, data_levels, standing
 from raorl.report.runs import Method, Run
-from raorl.report.scores import dataset_order
+from raorl.report.scores import dataset_order, final_scores
 from raorl.report.tables import SeedKey, robustness_curves
 from raorl.robustness.offline import OFFLINE_FILE
 
@@ -163,6 +166,17 @@ class DatasetReading:
     best: Method | None
     taus: dict[str, tuple[stats.Estimate, int]]
     """Offline score title -> (tau, agents) (:func:`offline_taus`)."""
+    base_final: tuple[float, int] | None = None
+    """ReBRAC's mean final score (last evaluation) over its finished seeds, and their number: the spec counts
+    results only where this is at least the data's level."""
+
+    @property
+    def base_learned(self) -> bool | None:
+        """The spec's rule: ReBRAC's mean final score at least the data's level; None with fewer than MIN_SEEDS
+        finished seeds or no recorded level."""
+        if self.base_final is None or self.level is None or self.base_final[1] < MIN_SEEDS:
+            return None
+        return self.base_final[0] >= self.level.level
 
 
 def read_dataset(dataset: str, sweeps: Mapping[str, Mapping[Method, Any]], runs: Sequence[Run]) -> DatasetReading | None:
@@ -196,10 +210,12 @@ def read_dataset(dataset: str, sweeps: Mapping[str, Mapping[Method, Any]], runs:
                 p_clean=None if p_clean is None else p_clean.improvement,
                 p_area=None if p_area is None else p_area.improvement)
         readings.append(reading)
+    final = final_scores([r for r in mine if r.method == base], finished_only=True).get((dataset, base))
     return DatasetReading(dataset, tuple(sorted({r.steps for r in mine})), level,
                           next(r for r in readings if r.method == base),
                           tuple(r for r in readings if r.method != base), best_variant(min_q),
-                          offline_taus(mine, min_q))
+                          offline_taus(mine, min_q),
+                          None if final is None else (float(np.mean(list(final.per_seed.values()))), len(final.per_seed)))
 
 
 def _dataset_lines(reading: DatasetReading, sweeps: Mapping[str, Any]) -> list[str]:
