@@ -97,6 +97,17 @@ def offline_taus(runs: Sequence[Run], min_q: Mapping[Method, Any]) -> dict[str, 
     return out
 
 
+def dataset_taus(readings: Sequence[DatasetReading]) -> dict[str, dict[str, stats.Estimate]]:
+    """dataset -> offline score title -> its tau, the input of :func:`recommended` and :func:`offline_verdict`."""
+    return {r.dataset: {t: tau for t, (tau, _) in r.taus.items()} for r in readings}
+
+
+def recommended(taus: Mapping[str, Mapping[str, stats.Estimate]]) -> list[str]:
+    """The spec's rule: the offline scores whose tau's 95% interval lies above 0 on every dataset that has them."""
+    titles = [t for _, t in OFFLINE_FIELDS if any(t in per for per in taus.values())]
+    return [t for t in titles if all(by[t].low > 0 for by in taus.values() if t in by)]
+
+
 def offline_verdict(taus: Mapping[str, Mapping[str, stats.Estimate]]) -> list[str]:
     """The spec's rule for choosing eps offline: a score is recommended where its tau's 95% interval lies above 0 on
     every dataset that has it (``taus``: dataset -> score title -> tau); one line per score, then the verdict."""
@@ -106,12 +117,10 @@ def offline_verdict(taus: Mapping[str, Mapping[str, stats.Estimate]]) -> list[st
     lines = ["### Choosing eps offline", "",
              "A score is recommended for choosing eps without a simulator where its Kendall tau's 95% interval lies "
              "above 0 on every dataset here (the spec's rule); a dataset still missing trials can change this.", ""]
-    chosen = []
+    chosen = recommended(taus)
     for title in titles:
         per = {d: by[title] for d, by in taus.items() if title in by}
         ranks = [d for d, tau in per.items() if tau.low > 0]
-        if len(ranks) == len(per):
-            chosen.append(title)
         where = f"above 0 on {', '.join(ranks)}" if ranks else "above 0 on no dataset"
         misses = [d for d in per if d not in ranks]
         lines.append(f"- {title}: {where}" + (f"; not on {', '.join(misses)}" if misses else "") + ".")
@@ -321,7 +330,7 @@ def radius_section(studied: Sequence[tuple[DatasetReading, dict[str, Mapping[Met
     for reading, sweeps in studied:
         lines += _dataset_lines(reading, sweeps)
         figures += _dataset_figures(reading, sweeps, pairs, out_dir)
-    lines += offline_verdict({r.dataset: {t: tau for t, (tau, _) in r.taus.items()} for r, _ in studied})
+    lines += offline_verdict(dataset_taus([r for r, _ in studied]))
     head = ["## Radius study", "",
             "Per dataset, ReBRAC and each RAORL radius (`eps=... std`: a fraction of the state std per dimension; "
             "without `std`: of the mean |s'-s|, the paper's unit). Clean score: the min-Q sweep's eps 0 point. "

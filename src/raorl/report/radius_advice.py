@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from raorl import stats
 from raorl.markdown import count
-from raorl.report.radius import DatasetReading, Reading, offline_verdict
+from raorl.report.radius import DatasetReading, Reading, dataset_taus, recommended
 
 LEARNED = ("above the data", "at the data's level")
 """Clean-score standings that count as having learned (the report's rule for the base algorithms)."""
@@ -112,8 +112,9 @@ def dataset_advice(reading: DatasetReading) -> str:
 def advice(readings: Sequence[DatasetReading], report_link: str) -> list[str]:
     """The few lines: a lead naming the rule and where the tables are, one line per dataset, the offline verdict and
     a last line in short."""
-    offline = offline_verdict({r.dataset: {t: tau for t, (tau, _) in r.taus.items()} for r in readings})
-    chosen = next((line for line in offline if line.startswith("Recommended: ")), None)
+    taus = dataset_taus(readings)
+    has_scores = any(taus.values())
+    chosen = recommended(taus)
     picks = [(r.dataset, v.pick) for r in readings if (v := sort_variants(r)) is not None and v.pick is not None]
     short = ("; ".join(f"{pick.method.label()} helped on {d}" for d, pick in picks) if picks else
              "no radius helped on any dataset judged so far: at this budget the relaxed adversary buys no measurable "
@@ -122,9 +123,8 @@ def advice(readings: Sequence[DatasetReading], report_link: str) -> list[str]:
              "a radius helped where it degrades less and scores more than ReBRAC under the min-Q attack, each judged "
              f"on P(X > ReBRAC) with its interval above 0.5, its clean score at the data's level or above; full "
              f"tables: {report_link}):", "", *map(dataset_advice, readings)]
-    if chosen is not None:
+    if has_scores:
         lines.append(f"- **Choosing eps without a simulator** (`raorl offline-robustness`): "
-                     + (f"{chosen[len('Recommended: '):].rstrip('.')} ranks the agents' min-Q robustness on every "
-                        "dataset." if "none" not in chosen else "no offline score ranks the agents on every dataset, "
-                        "so none is recommended."))
+                     + (f"{', '.join(chosen)} ranks the agents' min-Q robustness on every dataset." if chosen else
+                        "no offline score ranks the agents on every dataset, so none is recommended."))
     return [*lines, f"- **In short**: {short}.", ""]
