@@ -25,12 +25,13 @@ def est(value: float, half: float = 1.0) -> Estimate:
 
 
 def reading(eps: float, clean: float, area: float, p_drop: float, p_area: float,
-            standing: Standing = "above the data") -> Reading:
+            standing: Standing = "above the data", p_clean: float | None = None) -> Reading:
     """A variant whose intervals are +-0.1 around the given probabilities: above 0.5 holds, below does not."""
     return Reading(Method("rebrac", True, eps=eps, eps_unit="state_std"), 5, est(clean), standing,
                    {"min_q": est(area)}, p_drop=est(p_drop, 0.1),
                    drop_verdict="held" if p_drop > 0.6 else "did not hold" if p_drop < 0.4 else "inconclusive",
-                   cost=est(90.0 - clean), p_area=est(p_area, 0.1))
+                   cost=est(90.0 - clean), p_clean=None if p_clean is None else est(p_clean, 0.1),
+                   p_area=est(p_area, 0.1))
 
 
 def study(*variants: Reading, base_final: tuple[float, int] | None = (90.0, 5),
@@ -72,6 +73,34 @@ def test_none_helped_names_the_best_area_and_the_short_line_says_so() -> None:
     assert f"- **Choosing eps without a simulator** (`raorl offline-robustness`): {DROP} ranks the agents' " \
            "min-Q robustness on every dataset." in lines
     assert lines[-2].startswith("- **In short**: no radius helped on any dataset judged so far")
+
+
+def test_a_radius_that_scores_more_from_a_higher_start_without_dropping_less_is_named_stronger() -> None:
+    # ReBRAC: clean 90, area 50. Clean 99 and area 60 (both above ReBRAC's), a drop as large or larger
+    stronger = reading(0.03, 99.0, 60.0, 0.2, 0.9, p_clean=0.9)
+    even = reading(0.05, 92.0, 58.0, 0.5, 0.9)                       # drop inconclusive, clean not shown higher
+    higher_but_worse = reading(0.01, 97.0, 52.0, 0.2, 0.5, p_clean=0.9)   # area not shown higher: only worse
+    below = reading(0.3, 40.0, 55.0, 0.2, 0.9, standing="below the data")  # has not learned: never stronger
+    verdicts = sort_variants(study(stronger, even, higher_but_worse, below))
+    assert verdicts is not None and verdicts.pick is None
+    assert verdicts.stronger == (stronger, even)
+    assert verdicts.worse == (higher_but_worse, below)
+    line = dataset_advice(study(stronger, even, higher_but_worse, below))
+    assert line.count("none helped") == 1
+    assert ("RAORL (eps=0.03 std) scored more than ReBRAC under the min-Q attack (min-Q area 60.0 [59.0, 61.0] "
+            "against 50.0 [49.0, 51.0]; P(area > ReBRAC's) 0.90 [0.80, 1.00]) from a higher clean score (99.0 "
+            "[98.0, 100.0] against ReBRAC's 90.0 [89.0, 91.0]), degrading more: a stronger policy, not a more robust "
+            "one.") in line
+    assert ("RAORL (eps=0.05 std) scored more than ReBRAC under the min-Q attack (min-Q area 58.0 [57.0, 59.0] "
+            "against 50.0 [49.0, 51.0]; P(area > ReBRAC's) 0.90 [0.80, 1.00]), without degrading less") in line
+    assert ("RAORL (eps=0.01 std) degraded more than ReBRAC from a higher clean score (97.0 [96.0, 98.0] against "
+            "ReBRAC's 90.0 [89.0, 91.0]).") in line
+    assert line.endswith("RAORL (eps=0.3 std) degraded more than ReBRAC.")
+    short = advice([study(stronger, higher_but_worse)], "x")[-2]
+    assert short.startswith("- **In short**: no radius helped on any dataset judged so far")
+    assert short.endswith("; RAORL (eps=0.03 std) scored more than ReBRAC under the attack on "
+                          "raorl/walker2d/medium-expert-v0, without degrading less (a stronger policy, not a more "
+                          "robust one).")
 
 
 def test_nothing_is_judged_where_rebrac_has_not_learned_or_seeds_are_missing() -> None:

@@ -51,7 +51,10 @@ class Sorted:
     cautious: tuple[Reading, ...]
     """Degrades less with its clean score below the data's: not learned (the paper's over-caution, Sec. 4.3)."""
     worse: tuple[Reading, ...]
-    """Degrades more than ReBRAC (P(drop < ReBRAC's) did not hold)."""
+    """Degrades more than ReBRAC (P(drop < ReBRAC's) did not hold), and not in ``stronger``."""
+    stronger: tuple[Reading, ...] = ()
+    """Learned and scores more under the attack (P(min-Q area > ReBRAC's) held) without degrading less: a better
+    policy under the attack, not a more robust one (its drop from eps 0 is as large as ReBRAC's or larger)."""
 
     @property
     def pick(self) -> Reading | None:
@@ -67,9 +70,26 @@ def sort_variants(reading: DatasetReading) -> Sorted | None:
     held = [v for v in reading.variants if v.drop_verdict == "held"]
     learned = [v for v in held if v.standing in LEARNED]
     helped = [v for v in learned if _verdict(v.p_area) == "held" and v.areas.get("min_q") is not None]
+    stronger = [v for v in reading.variants if v.drop_verdict not in (None, "held") and v.standing in LEARNED
+                and _verdict(v.p_area) == "held"]
     return Sorted(tuple(helped), tuple(v for v in learned if v not in helped),
                   tuple(v for v in held if v.standing not in LEARNED),
-                  tuple(v for v in reading.variants if v.drop_verdict == "did not hold"))
+                  tuple(v for v in reading.variants if v.drop_verdict == "did not hold" and v not in stronger),
+                  tuple(stronger))
+
+
+def _higher_start(v: Reading, base: Reading) -> str:
+    """Where the variant's clean score beats ReBRAC's (P(clean > ReBRAC) held): its larger drop starts higher."""
+    if _verdict(v.p_clean) != "held":
+        return ""
+    return f" from a higher clean score ({_text(v.clean)} against ReBRAC's {_text(base.clean)})"
+
+
+def _stronger(v: Reading, base: Reading) -> str:
+    drop = "degrading more" if v.drop_verdict == "did not hold" else "without degrading less"
+    return (f"{v.method.label()} scored more than ReBRAC under the min-Q attack (min-Q area {_area(v)} against "
+            f"{_area(base)}; P(area > ReBRAC's) {_text(v.p_area, 2)}){_higher_start(v, base)}, {drop}: a stronger "
+            f"policy, not a more robust one.")
 
 
 def dataset_advice(reading: DatasetReading) -> str:
@@ -102,8 +122,10 @@ def dataset_advice(reading: DatasetReading) -> str:
                  f"attack (min-Q area {', '.join(_area(v) for v in verdicts.lower)}).")
     if verdicts.cautious:
         text += f" {_labels(verdicts.cautious)} dropped less only with its clean score below the data's (over-caution)."
-    if verdicts.worse:
-        text += f" {_labels(verdicts.worse)} degraded more than ReBRAC."
+    if verdicts.stronger:
+        text += "".join(f" {_stronger(v, base)}" for v in verdicts.stronger)
+    for v in verdicts.worse:
+        text += f" {v.method.label()} degraded more than ReBRAC{_higher_start(v, base)}."
     if pending:
         text += f" Not judged yet (fewer than 3 seeds): {_labels(pending)}."
     return head + text
@@ -119,6 +141,10 @@ def advice(readings: Sequence[DatasetReading], report_link: str) -> list[str]:
     short = ("; ".join(f"{pick.method.label()} helped on {d}" for d, pick in picks) if picks else
              "no radius helped on any dataset judged so far: at this budget the relaxed adversary buys no measurable "
              "robustness over ReBRAC under the min-Q attack")
+    stronger = [(r.dataset, s) for r in readings if (v := sort_variants(r)) is not None for s in v.stronger]
+    if stronger:
+        short += "; " + "; ".join(f"{s.method.label()} scored more than ReBRAC under the attack on {d}, without "
+                                  f"degrading less (a stronger policy, not a more robust one)" for d, s in stronger)
     lines = ["", "**Which radius to train RAORL with** (ReBRAC base at batch 256; 95% bootstrap intervals over seeds; "
              "a radius helped where it degrades less and scores more than ReBRAC under the min-Q attack, each judged "
              f"on P(X > ReBRAC) with its interval above 0.5, its clean score at the data's level or above; full "
