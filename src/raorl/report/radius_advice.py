@@ -52,7 +52,7 @@ class Sorted:
     """Degrades less with its clean score below the data's: not learned (the paper's over-caution, Sec. 4.3)."""
     worse: tuple[Reading, ...]
     """Degrades more than ReBRAC (P(drop < ReBRAC's) did not hold), and not in ``stronger``."""
-    stronger: tuple[Reading, ...] = ()
+    stronger: tuple[Reading, ...]
     """Learned and scores more under the attack (P(min-Q area > ReBRAC's) held) without degrading less: a better
     policy under the attack, not a more robust one (its drop from eps 0 is as large as ReBRAC's or larger)."""
 
@@ -137,11 +137,12 @@ def advice(readings: Sequence[DatasetReading], report_link: str) -> list[str]:
     taus = dataset_taus(readings)
     has_scores = any(taus.values())
     chosen = recommended(taus)
-    picks = [(r.dataset, v.pick) for r in readings if (v := sort_variants(r)) is not None and v.pick is not None]
+    judged = [(r.dataset, v) for r in readings if (v := sort_variants(r)) is not None]
+    picks = [(d, v.pick) for d, v in judged if v.pick is not None]
     short = ("; ".join(f"{pick.method.label()} helped on {d}" for d, pick in picks) if picks else
              "no radius helped on any dataset judged so far: at this budget the relaxed adversary buys no measurable "
              "robustness over ReBRAC under the min-Q attack")
-    stronger = [(r.dataset, s) for r in readings if (v := sort_variants(r)) is not None for s in v.stronger]
+    stronger = [(d, s) for d, v in judged for s in v.stronger]
     if stronger:
         short += "; " + "; ".join(f"{s.method.label()} scored more than ReBRAC under the attack on {d}, without "
                                   f"degrading less (a stronger policy, not a more robust one)" for d, s in stronger)
