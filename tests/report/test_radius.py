@@ -84,3 +84,24 @@ def test_an_offline_score_is_recommended_only_where_it_ranks_every_dataset() -> 
     assert f"- {drop}: above 0 on no dataset; not on d1." in lines
     assert lines[-2] == "Recommended: none (no score ranks the agents on every dataset)."
     assert offline_verdict({"d1": {}}) == []
+
+
+def test_another_algorithm_in_the_folder_is_neither_the_reference_nor_a_radius(tmp_path: Path) -> None:
+    # Table 2 (right)'s folder holds RORL-2 beside the study's runs; named so that it is read first
+    root = tmp_path / "table2"
+    rorl = write_run(root, "a_rorl", ME, "rorl", False, [10.0, 12.0, 14.0], data_level=85.0,
+                     overrides=("num_critics=2",))
+    write_attack(rorl, {0.0: [10.0, 12.0, 14.0], 0.05: [9.0, 11.0, 13.0], 0.1: [9.0, 11.0, 13.0]})
+    variant(root, "base", None, [90.0, 92.0, 94.0], [50.0, 52.0, 54.0], adversary=False)
+    variant(root, "paper", None, [91.0, 92.0, 93.0], [51.0, 52.0, 53.0])
+    variant(root, "wide", 0.1, [80.0, 81.0, 82.0], [75.0, 76.0, 77.0])
+    make_report(root)
+    text = (root / "report" / "report.md").read_text()
+    section = text[text.index("## Radius study"):text.index("### Choosing eps offline")
+                   if "### Choosing eps offline" in text else None]
+    rows = [line.split(" | ")[0].strip("| ") for line in section.splitlines() if line.startswith("| R")]
+    assert rows == ["ReBRAC", "RAORL", "RAORL (eps=0.1 std)"]
+    reference = next(line for line in section.splitlines() if line.startswith("| ReBRAC"))
+    assert "(reference)" in reference
+    # RORL-2 stays in the report's own robustness table
+    assert "RORL-2" in text[text.index("## Robustness: "):]
