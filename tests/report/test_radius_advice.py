@@ -72,7 +72,7 @@ def test_none_helped_names_the_best_area_and_the_short_line_says_so() -> None:
     # one dataset whose tau's interval is above 0: the score is recommended there (the rule: every dataset)
     assert f"- **Choosing eps without a simulator** (`raorl offline-robustness`): {DROP} ranks the agents' " \
            "min-Q robustness on every dataset." in lines
-    assert lines[-2].startswith("- **In short**: no radius helped on any dataset judged so far")
+    assert lines[-2].startswith("- **In short**: no radius helped on any dataset judged")
 
 
 def test_a_radius_that_scores_more_from_a_higher_start_without_dropping_less_is_named_stronger() -> None:
@@ -87,6 +87,9 @@ def test_a_radius_that_scores_more_from_a_higher_start_without_dropping_less_is_
     assert verdicts.worse == (higher_but_worse, below)
     line = dataset_advice(study(stronger, even, higher_but_worse, below))
     assert line.count("none helped") == 1
+    # the best area's clean score is 9 above ReBRAC's: a cost of -9 reads as the gain it is
+    assert ("the best min-Q area, RAORL (eps=0.03 std)'s 60.0 [59.0, 61.0], against ReBRAC's 50.0 [49.0, 51.0], "
+            "with a clean score 9.0 [8.0, 10.0] above ReBRAC's.") in line
     assert ("RAORL (eps=0.03 std) scored more than ReBRAC under the min-Q attack (min-Q area 60.0 [59.0, 61.0] "
             "against 50.0 [49.0, 51.0]; P(area > ReBRAC's) 0.90 [0.80, 1.00]) from a higher clean score (99.0 "
             "[98.0, 100.0] against ReBRAC's 90.0 [89.0, 91.0]), degrading more: a stronger policy, not a more robust "
@@ -97,7 +100,7 @@ def test_a_radius_that_scores_more_from_a_higher_start_without_dropping_less_is_
             "ReBRAC's 90.0 [89.0, 91.0]).") in line
     assert line.endswith("RAORL (eps=0.3 std) degraded more than ReBRAC.")
     short = advice([study(stronger, higher_but_worse)], "x")[-2]
-    assert short.startswith("- **In short**: no radius helped on any dataset judged so far")
+    assert short.startswith("- **In short**: no radius helped on any dataset judged")
     assert short.endswith("; RAORL (eps=0.03 std) scored more than ReBRAC under the attack on "
                           "raorl/walker2d/medium-expert-v0, without degrading less (a stronger policy, not a more "
                           "robust one).")

@@ -35,6 +35,14 @@ def _labels(readings: Sequence[Reading]) -> str:
     return ", ".join(r.method.label() for r in readings)
 
 
+def _cost(v: Reading) -> str:
+    """The clean-score cost against ReBRAC, read the right way round: a negative cost is a clean score above ReBRAC's."""
+    if v.cost is not None and v.cost.value < 0:
+        gain = stats.Estimate(-v.cost.value, -v.cost.high, -v.cost.low)
+        return f"with a clean score {_text(gain)} above ReBRAC's"
+    return f"at a clean cost of {_text(v.cost)}"
+
+
 def _verdict(p: stats.Estimate | None) -> str | None:
     return None if p is None else stats.verdict(p)
 
@@ -110,13 +118,13 @@ def dataset_advice(reading: DatasetReading) -> str:
     if pick is not None:
         text = (f"train with {pick.method.label()}: it degrades less than ReBRAC under the min-Q attack and scores "
                 f"more under it (min-Q area {_area(pick)} against ReBRAC's {_area(base)}; P(area > ReBRAC's) "
-                f"{_text(pick.p_area, 2)}), at a clean cost of {_text(pick.cost)}.")
+                f"{_text(pick.p_area, 2)}), {_cost(pick)}.")
     else:
         best = next((v for v in reading.variants if v.method == reading.best), None)
         text = ("none helped: no radius made ReBRAC degrade less and score more under the min-Q attack with its "
                 "clean score at the data's level or above")
         text += (f"; the best min-Q area, {best.method.label()}'s {_area(best)}, against ReBRAC's {_area(base)}, "
-                 f"at a clean cost of {_text(best.cost)}." if best is not None else ".")
+                 f"{_cost(best)}." if best is not None else ".")
     if verdicts.lower:
         text += (f" {_labels(verdicts.lower)} dropped less from a lower clean score without scoring more under the "
                  f"attack (min-Q area {', '.join(_area(v) for v in verdicts.lower)}).")
@@ -140,7 +148,7 @@ def advice(readings: Sequence[DatasetReading], report_link: str) -> list[str]:
     judged = [(r.dataset, v) for r in readings if (v := sort_variants(r)) is not None]
     picks = [(d, v.pick) for d, v in judged if v.pick is not None]
     short = ("; ".join(f"{pick.method.label()} helped on {d}" for d, pick in picks) if picks else
-             "no radius helped on any dataset judged so far: at this budget the relaxed adversary buys no measurable "
+             "no radius helped on any dataset judged: at this budget the relaxed adversary buys no measurable "
              "robustness over ReBRAC under the min-Q attack")
     stronger = [(d, s) for d, v in judged for s in v.stronger]
     if stronger:
