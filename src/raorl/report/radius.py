@@ -23,6 +23,7 @@ spec wrote before the runs.
 from __future__ import annotations
 
 import dataclasses
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -305,28 +306,28 @@ def _trade_off_figure(dataset: str, sweeps: dict[str, Mapping[Method, Any]], cle
     return path
 
 
-def _studied_algorithm(sweeps: Mapping[str, Mapping[Method, Any]]) -> dict[str, Mapping[Method, Any]] | None:
-    """The sweeps restricted to the one base algorithm trained here with two or more adversary variants (the one
-    with the most where several are), or None where none is: a study reads each radius against its own base
+def _studied_methods(sweeps: Mapping[str, Mapping[Method, Any]]) -> dict[str, Mapping[Method, Any]] | None:
+    """The sweeps restricted to one base method (:attr:`Method.base`) and its two or more adversary variants (the
+    base with the most where several are), or None where no base has two: each radius is read against its own
     algorithm without the adversary, and another method in the same folder (RORL-2 beside the study's ReBRAC
-    runs, for Table 2 right) is no radius of it."""
-    counts: dict[str, int] = {}
-    for m in sweeps.get("min_q", {}):
-        counts[m.algo] = counts.get(m.algo, 0) + m.adversary
-    algo = max(sorted(counts), key=lambda a: counts[a], default=None)
-    if algo is None or counts[algo] < 2:
+    runs, for Table 2 right) is neither its reference nor a radius."""
+    min_q = sweeps.get("min_q", {})
+    counts = Counter(m.base for m in min_q if m.adversary and m.base in min_q)
+    if not counts or max(counts.values()) < 2:
         return None
-    return {name: {m: c for m, c in per.items() if m.algo == algo} for name, per in sweeps.items()}
+    base = max(sorted(counts, key=_order), key=counts.__getitem__)
+    return {name: {m: c for m, c in per.items() if m == base or (m.adversary and m.base == base)}
+            for name, per in sweeps.items()}
 
 
 def study_readings(pairs: Sequence[tuple[Run, Any]], runs: Sequence[Run]
                    ) -> list[tuple[DatasetReading, dict[str, Mapping[Method, Any]]]]:
     """Each dataset that is a radius study (a base algorithm beside two or more of its adversary variants under the
-    min-Q attack, :func:`_studied_algorithm`), read, with its sweeps' curves."""
+    min-Q attack, :func:`_studied_methods`), read, with its sweeps' curves."""
     curves = robustness_curves(pairs)
     out = []
     for dataset in sorted({d for d, _ in curves}, key=dataset_order):
-        sweeps = _studied_algorithm(_by_sweep(curves, dataset))
+        sweeps = _studied_methods(_by_sweep(curves, dataset))
         if sweeps is None:
             continue
         reading = read_dataset(dataset, sweeps, runs)
