@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from raorl.cli import COMMANDS, main
+from raorl.cli import COMMANDS, main, parse
 
 HEAVY = ("jax", "flax", "optax", "gymnasium", "mujoco", "matplotlib", "scipy", "rliable", "h5py", "minari", "ray")
 
@@ -47,3 +47,33 @@ def test_unknown_command_lists_the_commands(capsys: pytest.CaptureFixture, monke
     assert main([]) == 0 and main(["data", "--help"]) == 0
     out = capsys.readouterr().out
     assert "• train" in out and "• info" in out and "usage: raorl data" in out
+
+
+def test_adversary_flags_as_the_docs_write_them() -> None:
+    """--adversary / --no-adversary (README's Commands table); left out: on, except for rorl."""
+    assert parse(["train", "--no-adversary"]).adversary is False
+    assert parse(["train", "--adversary"]).adversary is True
+    assert parse(["train"]).adversary is True
+    assert parse(["train", "--algo", "rorl"]).adversary is False
+    assert parse(["train", "--algo", "rorl", "--adversary"]).adversary is True
+    assert parse(["behaviour", "train", "pen", "--total-steps", "10"]).task == "pen"
+
+
+@pytest.mark.parametrize("argv", [["train", "--adversary", "None"], ["train", "--adversary", "False"],
+                                  ["train", "--alpha", "None"], ["robustness", "run", "--attack", "None"]])
+def test_none_is_no_value_on_the_command_line(argv: list[str], capsys: pytest.CaptureFixture) -> None:
+    """An option left out means its default; the word None is not a value of it."""
+    with pytest.raises(SystemExit) as e:
+        parse(argv)
+    assert e.value.code == 2
+
+
+@pytest.mark.parametrize("name", list(COMMANDS))
+def test_help_says_in_words_what_leaving_an_option_out_means(name: str, capsys: pytest.CaptureFixture,
+                                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("COLUMNS", "200")
+    assert main([*name.split(), "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "{None" not in out and "(default: None)" not in out and "(default: )" not in out
+    if name == "train":
+        assert "--adversary, --no-adversary" in out and "(default: on, except for rorl)" in out

@@ -166,6 +166,14 @@ def test_one_writer_per_run_directory(hopper_hdf5: Path, tmp_path: Path, capsys:
     assert [json.loads(r)["step"] for r in (out / "metrics.jsonl").read_text().splitlines()] == [20, 40]
 
 
+def test_cli_no_adversary_trains_the_base_algorithm(hopper_hdf5: Path, tmp_path: Path) -> None:
+    out = tmp_path / "base"
+    assert main(["train", "--dataset", str(hopper_hdf5), "--no-adversary", "--steps", "20", "--eval-every", "20",
+                 "--eval-episodes", "1", "--batch-size", "32", "--set", *TINY, "--out", str(out)]) == 0
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["train"]["adversary"] is False and cfg["algo"]["adversary"]["enabled"] is False
+
+
 def test_rorl_trains_without_the_adversary_unless_asked() -> None:
     # RORL is the robust baseline RAORL is compared with: by default it runs as published
     assert TrainConfig(algo="rorl").adversary is False

@@ -230,14 +230,21 @@ def _cli_type(commands: dict[str, tuple[type, Callable[[Any], None]]]) -> Any:
     return _subcommands(top)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv) or ["--help"]
+def parse(argv: Sequence[str]) -> Any:
+    """The options of the command ``argv`` names (a config of :data:`COMMANDS`), without running it; tyro's
+    help or error box ends in ``SystemExit`` (0 or 2)."""
+    argv = list(argv) or ["--help"]
     if argv[:2] == ["behaviour", "train"] and len(argv) > 2 and not argv[2].startswith("-"):
         argv = [*argv[:2], "--task", *argv[2:]]  # `raorl behaviour train hopper`
+    args = tyro.cli(_cli_type(COMMANDS), args=argv, prog="raorl", description=DESCRIPTION)
+    while isinstance(args, _Group):
+        args = args.command
+    return args
+
+
+def main(argv: Sequence[str] | None = None) -> int:
     try:
-        args = tyro.cli(_cli_type(COMMANDS), args=argv, prog="raorl", description=DESCRIPTION)
-        while isinstance(args, _Group):
-            args = args.command
+        args = parse(sys.argv[1:] if argv is None else argv)
         run = {kind: fn for kind, fn in COMMANDS.values()}[type(args)]
         run(args)
     except SystemExit as e:  # tyro's help (0) and its error box (2)

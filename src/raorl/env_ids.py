@@ -15,5 +15,12 @@ def adroit_env_id(task: str) -> str:
     return f"raorl/{task}-v1"
 
 
+def adroit_task(env_id: str) -> str | None:
+    """The hand task of an :func:`adroit_env_id` (``raorl/pen-v1`` -> pen), or None for any other id."""
+    if env_id.startswith("raorl/") and env_id.endswith("-v1"):
+        return env_id[len("raorl/"):-len("-v1")]
+    return None
+
+
 GOAL_ANT_ENV_ID = "raorl/GoalAnt-v0"
 """The goal-reaching ant the AntMaze behaviour policy trains on (raorl.envs.goal_ant)."""

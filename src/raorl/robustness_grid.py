@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal, get_args
 
+from raorl.commands.flags import Maybe, left_out
 from raorl.validation import RULES, AtLeastOne, NonEmpty, NonNegative, Positive, check_fields
 
 Attack = Literal["random", "min_q", "action_diff"]
@@ -32,7 +33,7 @@ class RobustnessGrid:
 
     __pydantic_config__ = RULES
 
-    attack: Attack | None = None
+    attack: Annotated[Maybe[Attack], left_out("none: give --attack or --dynamics")] = None
     """Observation attack (an L-inf ball of eps x the dataset's state std), swept over `eps`."""
     eps: Annotated[tuple[NonNegative, ...], NonEmpty] = DEFAULT_EPS
     """Attack radii (the paper's Table 2 right)."""
@@ -40,7 +41,7 @@ class RobustnessGrid:
     """Signed-gradient steps of a first-order attack."""
     attack_order: AttackOrder = "first"
     """first: projected gradient steps; zero: best of 50 random samples (RORL)."""
-    dynamics: Dynamics | None = None
+    dynamics: Annotated[Maybe[Dynamics], left_out("none: give --attack or --dynamics")] = None
     """Scale body masses, friction coefficients or gravity, swept over `ratios`."""
     ratios: Annotated[tuple[Positive, ...], NonEmpty] = DEFAULT_RATIOS
     """Scale factors of the changed dynamics."""
@@ -48,8 +49,8 @@ class RobustnessGrid:
     """Episodes per point and seed."""
     seed: int = 0
     """Seed of the first evaluation episode."""
-    max_episode_steps: AtLeastOne | None = None
-    """Episode length cap; None (YAML: null) = the task's own time limit (1000 steps)."""
+    max_episode_steps: Annotated[Maybe[AtLeastOne], left_out("the task's own time limit")] = None
+    """Episode length cap (YAML: null for the task's own)."""
 
     def __post_init__(self) -> None:
         check_fields(self)

@@ -16,12 +16,15 @@ from raorl.data.behaviour import (
     BUFFER_FILE,
     ReplayBuffer,
     SACConfig,
+    TaskInfo,
     finish_behaviour,
     init_sac,
     rebuild_buffer,
     sac_update_chunk,
+    task_info,
     train_behaviour,
 )
+from raorl.data.registry import REF_SCORES
 from raorl.data.build import build_dataset, load_manifest, packaged_checkpoints
 
 OBS, ACT = 11, 3
@@ -145,3 +148,14 @@ def test_a_resume_without_the_buffer_rebuilds_it_from_the_checkpoints(tmp_path: 
     assert more["buffer_rebuilt"] == [{"step": 500, "transitions": 350}]
     assert [c["step"] for c in more["checkpoints"]] == [0, 100, 200, 300, 400, 500, 600, 700]
     assert (state / BUFFER_FILE).exists()
+
+
+def test_pen_checkpoints_record_the_goal_reached_rate(tmp_path: Path) -> None:
+    """`raorl behaviour train pen`: D4RL's pen task and scale, and each checkpoint's goal-reached rate."""
+    assert task_info("pen") == TaskInfo("pen", "raorl/pen-v1", *REF_SCORES["pen"])
+    cfg = dataclasses.replace(TINY, task="pen", total_steps=200, checkpoint_every=200, state_every=200,
+                              eval_episodes=2, state_dir=tmp_path / "state")
+    manifest = train_behaviour(cfg, asset_dir=tmp_path / "assets", log=lambda _: None)
+    assert manifest["env_id"] == "raorl/pen-v1" and manifest["obs_dim"] == 45 and manifest["act_dim"] == 24
+    for c in manifest["checkpoints"]:
+        assert c["goal_reached"] in (0.0, 0.5, 1.0) and c["length_mean"] <= 100

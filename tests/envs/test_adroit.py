@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from raorl.data.registry import adroit_env_id
+from raorl.env_ids import adroit_task
+from raorl.envs.adroit import goal_reached
 
 SIZES = {"pen": (45, 24, 100), "door": (39, 28, 200), "hammer": (46, 26, 200), "relocate": (39, 30, 200)}
 
@@ -80,3 +82,10 @@ def test_pen_ends_when_dropped_and_after_100_steps() -> None:
                 ends.append((step, terminated))
                 break
     assert all(step <= 100 for step, _ in ends) and any(terminated for _, terminated in ends)
+
+
+def test_goal_reached_is_d4rls_success_rule() -> None:
+    # D4RL's evaluate_success: pen counts an episode whose goal held on more than 20 steps, the others 25
+    assert goal_reached("pen", np.array([0, 20, 21, 100])).tolist() == [False, False, True, True]
+    assert goal_reached("door", np.array([25, 26])).tolist() == [False, True]
+    assert adroit_task(adroit_env_id("pen")) == "pen" and adroit_task("Hopper-v5") is None

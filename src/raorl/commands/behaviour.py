@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated
 
 import tyro
+
+from raorl.commands.flags import Maybe, left_out
 
 
 @dataclass(frozen=True)
@@ -41,8 +44,8 @@ class SACConfig:
     """Interval at which the full resumable training state is written."""
     buffer_size: int = 1_000_000
     """Replay capacity (rlkit: 1M, the whole run)."""
-    state_dir: Path | None = None
-    """Folder of the resumable training state; default ~/.cache/raorl/behaviour/<task>-s<seed>. It holds
+    state_dir: Annotated[Maybe[Path], left_out("~/.cache/raorl/behaviour/<task>-s<seed>")] = None
+    """Folder of the resumable training state. It holds
     state.msgpack and meta.json (a few MB: networks, optimisers, counters) and buffer.npz (the replay
     buffer, up to GBs). To carry training to another machine, commit the first two: a missing buffer.npz
     is rebuilt from the actor checkpoints."""

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import tyro
+
+from raorl.commands.flags import Maybe, left_out
 
 
 ReadmePart = Literal["summary", "radius-advice"]
@@ -19,13 +21,13 @@ class ReportArgs:
 
     results_dir: tyro.conf.Positional[Path]
     """Directory holding run directories (a sweep's output, or runs/), searched recursively."""
-    out: Path | None = None
-    """Output directory; default RESULTS_DIR/report."""
-    readme: Path | None = None
+    out: Annotated[Maybe[Path], left_out("RESULTS_DIR/report")] = None
+    """Output directory."""
+    readme: Annotated[Maybe[Path], left_out("no markdown file is rewritten")] = None
     """Also rewrite the block between the lines `<!-- raorl report: start -->` and
     `<!-- raorl report: end -->` of this markdown file (e.g. README.md) with the sweep's progress, the
     claims, Table 1, the ablations, the compute and the attack tables; the rest of the file is kept."""
-    block: str | None = None
+    block: Annotated[Maybe[str], left_out("the block `<!-- raorl report: start -->`")] = None
     """With --readme: rewrite the block between `<!-- raorl report BLOCK: start -->` and
     `<!-- raorl report BLOCK: end -->` instead, so one file can hold the blocks of several sweeps."""
     part: ReadmePart = "summary"

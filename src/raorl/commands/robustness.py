@@ -9,6 +9,7 @@ from typing import Annotated
 
 import tyro
 
+from raorl.commands.flags import REQUIRED, Maybe, left_out
 from raorl.robustness_grid import DEFAULT_ATTACK_STEPS, DEFAULT_EPS, RobustnessGrid
 from raorl.validation import RULES, AtLeastOne, NonEmpty, NonNegative, check_fields
 
@@ -17,7 +18,7 @@ from raorl.validation import RULES, AtLeastOne, NonEmpty, NonNegative, check_fie
 class RobustnessArgs(RobustnessGrid):
     """Evaluate trained runs under observation attacks or changed dynamics; write results and plots."""
 
-    runs: tyro.conf.Positional[tuple[Path, ...]]
+    runs: Annotated[tyro.conf.Positional[tuple[Path, ...]], NonEmpty, REQUIRED]
     """One or more run directories written by `raorl train`."""
     out: Path = Path("results/robustness")
     """Directory for results (JSON, CSV) and plots; a rerun computes only missing points."""
@@ -35,10 +36,10 @@ class OfflineRobustnessArgs:
 
     __pydantic_config__ = RULES
 
-    runs: tyro.conf.Positional[tuple[Path, ...]]
+    runs: Annotated[tyro.conf.Positional[tuple[Path, ...]], NonEmpty, REQUIRED]
     """One or more run directories written by `raorl train` (with their critics)."""
-    dataset: str | None = None
-    """Dataset whose states are attacked (e.g. the logs of the machine you deploy on); default: each run's own."""
+    dataset: Annotated[Maybe[str], left_out("each run's own")] = None
+    """Dataset whose states are attacked (e.g. the logs of the machine you deploy on)."""
     eps: Annotated[tuple[NonNegative, ...], NonEmpty] = DEFAULT_EPS[1:]
     """Attack radii, x the training dataset's state std per dimension (the robustness sweeps' nonzero radii)."""
     states: AtLeastOne = 5000

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import tyro
 
+from raorl.commands.flags import REQUIRED, Maybe, left_out
 from raorl.commands.train import WeightsDtype
-from raorl.validation import RULES, AtLeastOne, check_fields
+from raorl.validation import RULES, AtLeastOne, NonEmpty, check_fields
 
 Pos = tyro.conf.Positional
 
@@ -39,8 +40,8 @@ class ExportArgs:
     """Run directory written by `raorl train`."""
     format: Literal["npz", "onnx"] = "npz"
     """Output format."""
-    out: Path | None = None
-    """Output directory; default RUN_DIR/export."""
+    out: Annotated[Maybe[Path], left_out("RUN_DIR/export")] = None
+    """Output directory."""
 
 
 @dataclass(frozen=True)
@@ -48,9 +49,14 @@ class UpgradeArgs:
     """Bring run directories of earlier layouts to the current one: readable without their training state (runs with
     actor_seed*.safetensors), and with the data's own level in config.json (runs written before it was recorded)."""
 
-    runs: tyro.conf.Positional[tuple[Path, ...]]
+    __pydantic_config__ = RULES
+
+    runs: Annotated[tyro.conf.Positional[tuple[Path, ...]], NonEmpty, REQUIRED]
     """Run directories, or folders searched for run directories (any depth)."""
     weights_dtype: WeightsDtype = "float32"
     """Precision of the agent files; float32 reproduces the logged scores exactly, float16 halves the size."""
     critic: bool = True
     """Keep the critic where the training state still holds it."""
+
+    def __post_init__(self) -> None:
+        check_fields(self)

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import tyro
+
+from raorl.commands.flags import Maybe, left_out
 
 
 @dataclass(frozen=True)
@@ -15,16 +17,16 @@ class SweepArgs:
 
     config: tyro.conf.Positional[str]
     """Sweep spec: a YAML file, or the name of one shipped in configs/sweeps/ (e.g. cpu_protocol)."""
-    out: Path | None = None
-    """Output directory; default runs/sweeps/<spec name>."""
-    address: str | None = None
-    """Address of a running Ray cluster; default: start Ray on this machine."""
-    max_concurrent: int | None = None
-    """Most trials running at once; default: one per free CPU."""
+    out: Annotated[Maybe[Path], left_out("runs/sweeps/<spec name>")] = None
+    """Output directory."""
+    address: Annotated[Maybe[str], left_out("start Ray on this machine")] = None
+    """Address of a running Ray cluster."""
+    max_concurrent: Annotated[Maybe[int], left_out("one per free CPU")] = None
+    """Most trials running at once."""
     backend: Literal["ray", "local"] = "ray"
     """ray: Ray Tune, one CPU per trial; local: one trial after another in this process (no Ray)."""
     status: bool = False
     """Only print which trials are done, partial and pending (a running or partial trial with its last logged speed
     and the time its remaining updates take at that speed)."""
-    only: tuple[str, ...] = ()
+    only: Annotated[tuple[str, ...], left_out("every trial")] = ()
     """Run only the trials whose names match these shell patterns (e.g. 'hopper-medium-expert*__s0'), in the patterns' order."""

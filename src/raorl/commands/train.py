@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import tyro
 
+from raorl.commands.flags import Maybe, left_out
 from raorl.validation import RULES, AtLeastOne, UnitInterval, check_fields
 
 RadiusUnit = Literal["state_change", "state_std"]
@@ -32,13 +33,12 @@ class TaskFlags:
 
     __pydantic_config__ = RULES
 
-    env_id: str | None = None
+    env_id: Annotated[Maybe[str], left_out("the task the dataset's id, name or metadata names")] = None
     """Gymnasium id of the task the data come from (e.g. Hopper-v5): evaluation runs there, and the data's
-    observation and action sizes are checked against it. Default: what the dataset's id, name or metadata says."""
-    ref_min_score: float | None = None
-    """Return of a random policy on the task, for D4RL-normalised scores (with --ref-max-score); without
-    either, where the data name none, scores are undiscounted returns."""
-    ref_max_score: float | None = None
+    observation and action sizes are checked against it."""
+    ref_min_score: Annotated[Maybe[float], left_out("the data's own, else scores are undiscounted returns")] = None
+    """Return of a random policy on the task, for D4RL-normalised scores (with --ref-max-score)."""
+    ref_max_score: Annotated[Maybe[float], left_out("the data's own, else scores are undiscounted returns")] = None
     """Return of an expert policy on the task, for D4RL-normalised scores (with --ref-min-score)."""
 
     def __post_init__(self) -> None:
@@ -61,33 +61,34 @@ class TrainConfig:
     """The task of one's own data (--env-id, --ref-min-score, --ref-max-score)."""
     algo: Algorithm = "rebrac"
     """Base algorithm."""
-    adversary: bool | None = None
-    """Use the relaxed state adversary (RAORL); --no-adversary trains the base algorithm. Default: on, except for
-    rorl (a robust method of its own, compared with RAORL as it is; --adversary puts the adversary on it too)."""
-    alpha: UnitInterval | None = None
-    """Relaxation weight of the clean target (paper Eq. 7); default from configs/."""
-    eps: UnitInterval | None = None
-    """Adversary radius per state dimension, as a fraction of --eps-unit; default from configs/."""
-    eps_unit: RadiusUnit | None = None
+    adversary: Annotated[Maybe[bool], left_out("on, except for rorl")] = None
+    """Use the relaxed state adversary (RAORL); --no-adversary trains the base algorithm. rorl, a robust method
+    of its own, is compared with RAORL as it is: --adversary puts the adversary on it too."""
+    alpha: Annotated[Maybe[UnitInterval], left_out("the dataset's value in configs/adversary/")] = None
+    """Relaxation weight of the clean target (paper Eq. 7)."""
+    eps: Annotated[Maybe[UnitInterval], left_out("the dataset's value in configs/adversary/")] = None
+    """Adversary radius per state dimension, as a fraction of --eps-unit."""
+    eps_unit: Annotated[Maybe[RadiusUnit], left_out("state_change, the paper's unit")] = None
     """What --eps is a fraction of, per state dimension: state_change = the dataset's mean |s'-s| (the paper's
-    unit and the default), state_std = the dataset's state std (the unit raorl robustness attacks in)."""
+    unit), state_std = the dataset's state std (the unit raorl robustness attacks in)."""
     steps: AtLeastOne = 15_000
     """Gradient updates per seed (the paper uses 1_000_000; the default is the quick start)."""
     seeds: AtLeastOne = 1
     """Number of seeds trained together in one vmapped process."""
     seed: int = 0
     """First seed; seed k of the run uses seed + k."""
-    batch_size: AtLeastOne | None = None
-    """Minibatch size; default from configs/ (ReBRAC 1024, or 256 under cpu-60k; TD3+BC and IQL 256)."""
+    batch_size: Annotated[Maybe[AtLeastOne], left_out("from configs/: ReBRAC 1024, or 256 under cpu-60k; TD3+BC "
+                                                      "and IQL 256")] = None
+    """Minibatch size."""
     eval_every: AtLeastOne = 5_000
     """Updates between evaluations (and checkpoints)."""
     eval_episodes: AtLeastOne = 10
     """Episodes per evaluation (deterministic policy)."""
-    out: Path | None = None
-    """Run directory; default runs/<dataset>-<algo>[-raorl]-<time>."""
+    out: Annotated[Maybe[Path], left_out("runs/<dataset>-<algo>[-raorl]-<time>")] = None
+    """Run directory."""
     resume: bool = False
     """Continue the run in --out from its last checkpoint."""
-    set: tuple[str, ...] = ()
+    set: Annotated[tuple[str, ...], left_out("none")] = ()
     """Further algorithm overrides as key=value (e.g. actor_bc=0.01 pgd_steps=5)."""
     weights_dtype: WeightsDtype = "float16"
     """Precision of the committed agent files; every evaluation scores the weights as stored."""

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated
 
 import tyro
+
+from raorl.commands.flags import Maybe, left_out
 
 
 @dataclass(frozen=True)
@@ -14,6 +17,6 @@ class TuningArgs:
 
     results_dir: tyro.conf.Positional[Path]
     """The sweep's output directory (e.g. results/rebrac_cpu_tuning)."""
-    out: Path | None = None
+    out: Annotated[Maybe[Path], left_out("print the table")] = None
     """Markdown file (e.g. docs/tuning.md): its block between the raorl tuning markers is replaced, or a
-    new file is written; default: print."""
+    new file is written."""

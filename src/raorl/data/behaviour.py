@@ -41,6 +41,7 @@ from raorl.checkpoint import atomic_write_bytes, load_params, load_state, save_p
 from raorl.commands.behaviour import SACConfig
 from raorl.data.registry import BEHAVIOUR_TASKS, REF_SCORES
 from raorl.data.spec import family_of
+from raorl.env_ids import adroit_task
 from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.networks import CriticEnsemble, TanhGaussianActor, tanh_gaussian_sample
 
@@ -284,9 +285,22 @@ def default_asset_dir(task_family: str) -> Path:
 
 
 def evaluate_actor(env_id: str, params: Any, act_dim: int, cfg: SACConfig, episodes: int, seed: int) -> dict[str, float]:
+    """Mean and std of the stochastic actor's return; on a hand task also its goal-reached rate
+    (``goal_reached``, the fraction of episodes that reach the goal by D4RL's rule, raorl.envs.adroit.goal_reached)."""
+    from raorl.envs.adroit import GOAL_STEPS, goal_reached
+
     policy = ActorPolicy(params, act_dim, cfg.hidden_dims, seed=seed)
-    stats = run_episodes(lambda: make_env(env_id), policy, episodes, seed=seed)
-    return {"return_mean": stats.mean, "return_std": stats.std, "length_mean": float(stats.lengths.mean())}
+    success_steps = np.zeros(episodes, np.int64)
+
+    def count(i: int, _obs: np.ndarray, info: dict) -> None:
+        success_steps[i] += bool(info.get("success", False))
+
+    stats = run_episodes(lambda: make_env(env_id), policy, episodes, seed=seed, observe=count)
+    ev = {"return_mean": stats.mean, "return_std": stats.std, "length_mean": float(stats.lengths.mean())}
+    task = adroit_task(env_id)
+    if task in GOAL_STEPS:
+        ev["goal_reached"] = float(goal_reached(task, success_steps).mean())
+    return ev
 
 
 def recipe(cfg: SACConfig) -> dict[str, Any]:
@@ -401,7 +415,8 @@ def train_behaviour(cfg: SACConfig, asset_dir: Path | None = None, log: Any = pr
         manifest["checkpoints"].append({"step": step, "file": name, "sha256": sha, **ev, "time": time.time()})
         write_manifest(asset_dir, manifest)
         log(f"[{info.family}] step {step:>8d} return {ev['return_mean']:9.1f} ± {ev['return_std']:7.1f} "
-            f"(normalised {ev['normalized_mean']:6.1f})")
+            f"(normalised {ev['normalized_mean']:6.1f})"
+            + (f", goal reached in {100 * ev['goal_reached']:.0f}% of episodes" if "goal_reached" in ev else ""))
 
     def save_training_state(step: int) -> None:
         save_state(state_dir / "state.msgpack", state)

@@ -90,10 +90,12 @@ MINARI_IDS: tuple[str, ...] = (
 BEHAVIOUR_TASKS: dict[str, tuple[str, str]] = {
     **{family: (env_id, family) for family, env_id in LOCAL_TASKS.items()},
     "antmaze": (GOAL_ANT_ENV_ID, "ant"),
+    "pen": (adroit_env_id("pen"), "pen"),
 }
 """family -> (task its behaviour policy trains on, family whose reference returns score it). The
 goal-reaching ant is scored on D4RL's Ant scale, a rough yardstick: the AntMaze datasets' own
-measure is their success rate."""
+measure is their success rate. Pen trains on D4RL's pen task itself (raorl.envs.adroit), scored on D4RL's
+pen scale (100 = its DAPG expert's mean return)."""
 
 
 SMALL_SUFFIX = "-small"

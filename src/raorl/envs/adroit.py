@@ -36,6 +36,15 @@ EPISODE_STEPS: dict[str, int] = {"pen": 100, "door": 200, "hammer": 200, "reloca
 PEN_DROPPED_HEIGHT = 0.075
 """D4RL's pen task ends when the pen's height falls below this (m)."""
 
+GOAL_STEPS: dict[str, int] = {"pen": 20, "door": 25, "hammer": 25, "relocate": 25}
+"""D4RL's ``evaluate_success``: an episode reached the goal if the task's ``goal_achieved`` (Gymnasium-Robotics'
+``info["success"]``) held on more than this many of its steps."""
+
+
+def goal_reached(task: str, success_steps: np.ndarray) -> np.ndarray:
+    """Per episode, whether it reached the goal by D4RL's rule (:data:`GOAL_STEPS`), from its count of success steps."""
+    return np.asarray(success_steps) > GOAL_STEPS[task]
+
 
 def palm_to_object(task: str, env: Any) -> float:
     """|palm - object| of the hand-to-object reward term: the door handle, the hammer, the ball."""
