@@ -349,23 +349,29 @@ def save_agents(run_dir: Path, states: Any, first_seed: int, dtype: WeightsDtype
             obs_std=np.asarray(s.obs_std), dtype=dtype))
 
 
-def train(cfg: TrainConfig, log: Any = print, progress: bool = True, hold_lock: bool = True) -> TrainResult:
+def train(cfg: TrainConfig, log: Any = print, progress: bool = True, hold_lock: bool = True,
+          until: int | None = None) -> TrainResult:
     """Run (or resume) training; see the module docstring for the structure.
 
     The run directory's lock (:func:`raorl.run_lock.run_lock`) is held throughout, so a second process training
     into it fails at once with :class:`raorl.run_lock.RunBusy`; ``hold_lock=False`` is for a caller that holds it
-    already (a sweep's trial).
+    already (a sweep's trial). ``until`` (a multiple of ``cfg.eval_every``) stops the run once that many updates
+    are done, resumable, its record unchanged: a resume goes on to ``cfg.steps`` exactly as an uninterrupted run
+    (a budget fixed in stages, such as a pilot's, without a run extended after the fact).
     """
     if cfg.resume and not cfg.out:
         raise ValueError("--resume: give the run directory to continue with --out")
+    if until is not None and (until < 1 or until % cfg.eval_every):
+        raise ValueError(f"until={until}: give a positive multiple of eval_every ({cfg.eval_every}), so that the "
+                         "chunks are those of an uninterrupted run")
     run_dir = Path(cfg.out) if cfg.out else default_run_dir(cfg)
     if not hold_lock:
-        return _train_locked(cfg, run_dir, log, progress)
+        return _train_locked(cfg, run_dir, log, progress, until)
     with run_lock(run_dir):
-        return _train_locked(cfg, run_dir, log, progress)
+        return _train_locked(cfg, run_dir, log, progress, until)
 
 
-def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool) -> TrainResult:
+def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool, until: int | None) -> TrainResult:
     from tqdm.auto import tqdm
 
     ckpt_dir = run_dir / "checkpoint"
@@ -423,8 +429,9 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool) -> 
     scores = np.array([r["score_mean"] for r in history[-cfg.seeds:]]) if history else np.full(cfg.seeds, np.nan)
     bar = tqdm(total=cfg.steps, initial=step, disable=not progress, unit="upd", dynamic_ncols=True)
     executables: dict[tuple[int, int], Any] = {}
+    stop = cfg.steps if until is None else min(until, cfg.steps)
     try:
-        while step < cfg.steps:
+        while step < stop:
             n = min(cfg.eval_every, cfg.steps - step)
             t0 = time.perf_counter()
             period = update_period(acfg, step, n)

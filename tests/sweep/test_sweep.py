@@ -406,7 +406,7 @@ def test_only_runs_in_pattern_order_and_skips_done(tmp_path: Path, hopper_hdf5: 
     done.mkdir(parents=True)
     (done / "DONE").write_text(json.dumps({"step": 100, "scores": [1.0], "train": {}, "robustness": []}))
     order: list[str] = []
-    monkeypatch.setattr("raorl.sweep.run.run_trial", lambda trial, out_dir, log: order.append(trial.name))
+    monkeypatch.setattr("raorl.sweep.run.run_trial", lambda trial, out_dir, log, **_: order.append(trial.name))
     result = run_sweep(spec, out, backend="local", log=lambda _: None, only=["*__s1", "*base__s0"])
     assert order == result.ran == ["hopper-random-tiny__rebrac__raorl__s1", "hopper-random-tiny__rebrac__base__s0"]
 

@@ -30,3 +30,6 @@ class SweepArgs:
     and the time its remaining updates take at that speed)."""
     only: Annotated[tuple[str, ...], left_out("every trial")] = ()
     """Run only the trials whose names match these shell patterns (e.g. 'hopper-medium-expert*__s0'), in the patterns' order."""
+    until: Annotated[Maybe[int], left_out("each trial's own steps")] = None
+    """Stop each trial's training once this many updates are done (a multiple of eval_every), resumable: a budget
+    fixed in stages, as a pilot's rule reads its runs at 200k, 300k, ... A rerun without it goes on to the spec's steps."""

@@ -26,7 +26,7 @@ def run_sweep_cli(args: SweepArgs, log: Log = print_now) -> list[str]:
     if args.status:
         return [f"sweep {spec.name}: {len(trials)} trials in {out}", *format_status(sweep_status(trials, out))]
     result = run_sweep(spec, out, address=args.address, max_concurrent=args.max_concurrent, backend=args.backend,
-                       log=log, only=args.only)
+                       log=log, only=args.only, until=args.until)
     lines = format_status(result.status)
     lines += [f"FAILED {name}: {msg}" for name, msg in result.failed.items()]
     lines.append(f"results: {result.out_dir / 'trials'}; tables: raorl report {result.out_dir}")

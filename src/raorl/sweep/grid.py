@@ -23,6 +23,8 @@ class Trial:
     """What raorl.train.train runs (out and resume are filled in when it runs)."""
     robustness: tuple[RobustnessSpec, ...] = ()
     """Robustness sweeps evaluated on this trial after training."""
+    final_episodes: int | None = None
+    """Episodes of the final evaluation of the trained agent files (SweepSpec.final_episodes); None: none."""
 
 
 def variant_tag(adversary: bool, eps: float | None, alpha: float | None, eps_unit: str | None = None) -> str:
@@ -79,7 +81,7 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                                 steps=grid.steps or spec.train.steps,
                                 batch_size=grid.batch_size or spec.train.batch_size,
                                 save_critic=spec.save_critics == "all" or attacked)
-                            trials[name] = Trial(name, cfg, robust)
+                            trials[name] = Trial(name, cfg, robust, spec.final_episodes)
     return list(trials.values())
 
 

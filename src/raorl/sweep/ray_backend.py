@@ -16,11 +16,14 @@ PASSED_ENV_VARS = ("MINARI_DATASETS_PATH", "D4RL_DATASET_DIR", "RAORL_CACHE_DIR"
 """Driver environment variables forwarded to Ray workers (where datasets live, which backend)."""
 
 
-def _ray_trainable(config: dict[str, Any], trials: dict[str, Trial], out_dir: str) -> None:
+def _ray_trainable(config: dict[str, Any], trials: dict[str, Trial], out_dir: str, until: int | None) -> None:
     """Ray Tune function trainable: one trial per call, in a worker process started with our env."""
     from ray import tune
 
-    marker = run_trial(trials[config["trial"]], out_dir)
+    marker = run_trial(trials[config["trial"]], out_dir, until=until)
+    if marker is None:  # stopped at `until`: resumable, not done
+        tune.report({"step": until})
+        return
     tune.report({"score_mean": marker["score_mean"], "score_std": marker["score_std"], "step": marker["step"]})
 
 
@@ -30,7 +33,7 @@ def _worker_env() -> dict[str, str]:
 
 
 def run_on_ray(trials: list[Trial], out_dir: Path, address: str | None, max_concurrent: int | None,
-               log: Log) -> dict[str, str]:
+               log: Log, until: int | None = None) -> dict[str, str]:
     """Run ``trials`` as one Tune experiment; returns {name: error} of the trials that failed."""
     import ray
     from ray import tune
@@ -59,7 +62,8 @@ def run_on_ray(trials: list[Trial], out_dir: Path, address: str | None, max_conc
              configure_logging=False)
     try:
         trainable = tune.with_resources(
-            tune.with_parameters(_ray_trainable, trials={t.name: t for t in trials}, out_dir=str(out_dir)), {"cpu": 1})
+            tune.with_parameters(_ray_trainable, trials={t.name: t for t in trials}, out_dir=str(out_dir),
+                                 until=until), {"cpu": 1})
         tuner = tune.Tuner(
             trainable,
             param_space={"trial": tune.grid_search(names)},

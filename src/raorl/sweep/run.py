@@ -34,7 +34,8 @@ class SweepResult:
 
 
 def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, max_concurrent: int | None = None,
-              backend: Literal["ray", "local"] = "ray", log: Log = print, only: Iterable[str] = ()) -> SweepResult:
+              backend: Literal["ray", "local"] = "ray", log: Log = print, only: Iterable[str] = (),
+              until: int | None = None) -> SweepResult:
     """Run every trial of ``spec`` that is not complete in ``out_dir``; rerun the same call to resume.
 
     ``only`` (shell patterns of trial names) restricts this call to the matching trials, run in the
@@ -45,7 +46,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     ``address`` (then ``out_dir`` and dataset files must be on storage every node sees);
     ``max_concurrent`` caps the trials running at once. ``backend="local"`` runs them
     one after another in this process. A failing trial does not stop the others; its traceback is
-    in ``OUT/trials/<name>/ERROR`` and the next call retries it.
+    in ``OUT/trials/<name>/ERROR`` and the next call retries it. ``until`` stops every trial's training at that
+    many updates, resumable (:func:`raorl.train.train`): a budget fixed in stages.
     """
     out_dir = Path(out_dir).resolve()
     trials = expand_grid(spec)
@@ -63,8 +65,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     if backend == "local":
         for i, trial in enumerate(todo, 1):
             try:
-                run_trial(trial, out_dir, log)
-                log(f"[{i}/{len(todo)}] done {trial.name}")
+                marker = run_trial(trial, out_dir, log, until=until)
+                log(f"[{i}/{len(todo)}] {'done' if marker is not None else 'stopped'} {trial.name}")
             except RunBusy as err:  # another sweep on this directory has it: not a failure
                 log(f"[{i}/{len(todo)}] skipped {trial.name}: {err}")
             except Exception as err:  # one bad trial must not cost the others
@@ -73,7 +75,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
                     f"(traceback in {trial_dir(out_dir, trial.name) / ERROR_FILE})")
     elif backend == "ray":
         if todo:
-            result.failed.update(run_on_ray(todo, out_dir, address, max_concurrent, log))
+            result.failed.update(run_on_ray(todo, out_dir, address, max_concurrent, log, until))
     else:
         raise ValueError(f"unknown backend {backend!r}; known: ray, local")
     result.status = sweep_status(trials, out_dir)

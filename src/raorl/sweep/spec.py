@@ -113,6 +113,9 @@ class SweepSpec:
     save_critics: Literal["attacked", "all"] = "attacked"
     """Which trials commit their critic beside the actor: only those a min_q robustness entry covers
     (the attack needs it; a critic is twice an actor's size), or all."""
+    final_episodes: AtLeastOne | None = None
+    """Episodes of a final evaluation of each trial's agent files once trained (CORL's 100 on AntMaze), recorded in
+    DONE's ``final`` (the seed's score where a report reads finals); null = none (the last training evaluation)."""
 
     def __post_init__(self) -> None:
         check_fields(self)

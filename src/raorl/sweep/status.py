@@ -31,7 +31,7 @@ class TrialStatus:
     name: str
     """Trial name."""
     state: Literal["done", "robustness", "running", "partial", "diverged", "failed", "pending"]
-    """done: trained and evaluated; robustness: trained, robustness missing; running: a live process
+    """done: trained and evaluated; robustness: trained, its final evaluation or a robustness sweep missing; running: a live process
     holds its lock; partial: checkpoint at `step`; diverged: training hit a NaN after `step` (its DIVERGED
     file; a rerun refuses it); failed: the last attempt raised (see its ERROR file; a rerun retries);
     pending: not started."""
@@ -80,6 +80,8 @@ def trial_status(trial: Trial, out_dir: str | Path) -> TrialStatus:
     steps = trial.train.steps
     marker = read_done(run_dir)
     missing = [] if marker is None else [r for r in trial.robustness if r.key not in marker["robustness"]]
+    if marker is not None and trial.final_episodes is not None and "final" not in marker:
+        missing.append("final")
     if marker is not None and not missing:
         return TrialStatus(trial.name, "done", int(marker["step"]), steps)
     meta = run_dir / "checkpoint" / "meta.json"

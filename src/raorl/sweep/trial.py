@@ -1,4 +1,5 @@
-"""Running one trial: train (or resume) it under its lock, then its missing robustness sweeps; DONE records both."""
+"""Running one trial: train (or resume) it under its lock, then its final evaluation and missing robustness sweeps;
+DONE records them all."""
 
 from __future__ import annotations
 
@@ -16,24 +17,31 @@ from raorl.sweep.grid import Trial
 from raorl.run_lock import run_lock
 from raorl.sweep.spec import RobustnessSpec
 from raorl.sweep.status import DIVERGED_FILE, DONE_FILE, ERROR_FILE, read_done, trial_dir, write_done
-from raorl.train import STATE_FILE, TrainingDiverged, train, train_record
+from raorl.train import STATE_FILE, TrainingDiverged, evaluate_run, train, train_record
 
 Log = Callable[[str], None]
 
 
-def run_trial(trial: Trial, out_dir: str | Path, log: Log = print) -> dict[str, Any]:
-    """Train (or resume) one trial, then run its missing robustness sweeps; returns its DONE marker.
+def run_trial(trial: Trial, out_dir: str | Path, log: Log = print, until: int | None = None) -> dict[str, Any] | None:
+    """Train (or resume) one trial, then its final evaluation and missing robustness sweeps; returns its DONE marker.
 
     A trial whose DONE marker exists is not retrained; its marker must record the same train
     config (a changed spec with an old output directory is an error, not a silent mix). The trial's
-    lock is held meanwhile; :class:`raorl.run_lock.RunBusy` if another live process holds it.
+    lock is held meanwhile; :class:`raorl.run_lock.RunBusy` if another live process holds it. ``until`` stops
+    training at that many updates (:func:`raorl.train.train`), resumable: no DONE then, and None is returned.
     """
     run_dir = trial_dir(out_dir, trial.name)
     with run_lock(run_dir):
-        return _run_locked_trial(trial, run_dir, log)
+        return _run_locked_trial(trial, run_dir, log, until)
 
 
-def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
+def final_seed(first_seed: int) -> int:
+    """The reset seed of the first episode of a trial's final evaluation (episode ``i`` gets this + i): apart from
+    every training evaluation's (:func:`raorl.train.eval_seed`, first_seed * 1,000,003 + step)."""
+    return 2_000_000_000 + 10_000 * first_seed
+
+
+def _run_locked_trial(trial: Trial, run_dir: Path, log: Log, until: int | None) -> dict[str, Any] | None:
     done_path = run_dir / DONE_FILE
     try:
         marker = read_done(run_dir)
@@ -54,10 +62,15 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
             cfg = dataclasses.replace(trial.train, out=run_dir, resume=resume)
             log(f"{'resuming' if resume else 'starting'} {trial.name}")
             try:
-                result = train(cfg, log=lambda msg: log(f"{trial.name}: {msg}"), progress=False, hold_lock=False)
+                result = train(cfg, log=lambda msg: log(f"{trial.name}: {msg}"), progress=False, hold_lock=False,
+                               until=until)
             except TrainingDiverged as err:
                 atomic_write_bytes(diverged, f"{err}\n".encode())
                 raise
+            if result.step < cfg.steps:
+                log(f"stopped {trial.name} at step {result.step} of {cfg.steps} (until {until}); rerun to go on")
+                (run_dir / ERROR_FILE).unlink(missing_ok=True)
+                return None
             marker = {
                 "name": trial.name, "step": result.step, "seeds": list(range(cfg.seed, cfg.seed + cfg.seeds)),
                 "scores": [float(s) for s in result.scores], "score_mean": float(result.scores.mean()),
@@ -68,6 +81,15 @@ def _run_locked_trial(trial: Trial, run_dir: Path, log: Log) -> dict[str, Any]:
             }
             write_done(run_dir, marker)
             log(f"trained {trial.name}: final score {marker['score_mean']:.1f} ± {marker['score_std']:.1f}")
+        if trial.final_episodes is not None and "final" not in marker:
+            t0 = time.time()
+            seed = final_seed(trial.train.seed)
+            res = evaluate_run(run_dir, episodes=trial.final_episodes, seed=seed)
+            marker["final"] = {"episodes": trial.final_episodes, "seed": seed, "step": res["step"],
+                               "scores": res["score_mean"], "score_mean": res["mean_over_seeds"],
+                               "wall_s": round(time.time() - t0, 1)}
+            write_done(run_dir, marker)
+            log(f"final evaluation {trial.name}: {res['mean_over_seeds']:.1f} over {trial.final_episodes} episodes")
         for spec in trial.robustness:
             if spec.key not in marker["robustness"]:
                 t0 = time.time()
