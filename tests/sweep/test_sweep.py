@@ -426,7 +426,7 @@ def test_a_diverged_trial_is_not_retried(tmp_path: Path, hopper_hdf5: Path, monk
     trial = expand_grid(load_sweep_spec(tiny_spec(tmp_path, hopper_hdf5)))[0]
     calls: list[int] = []
 
-    def diverge(cfg, log, progress, hold_lock):  # noqa: ANN001, ANN202
+    def diverge(cfg, log, progress, hold_lock, until):  # noqa: ANN001, ANN202
         calls.append(1)
         raise TrainingDiverged("non-finite critic_loss between steps 100 and 200")
 
@@ -551,3 +551,37 @@ def test_sweep_progress_lines_are_flushed_as_printed(monkeypatch: pytest.MonkeyP
     monkeypatch.setattr(sys, "stdout", stream)
     print_now("starting t1")
     assert stream.flushed[-1] == "starting t1\n"
+
+
+def test_until_stops_resumably_and_the_final_evaluation_is_recorded(tmp_path: Path, hopper_hdf5: Path) -> None:
+    """A budget fixed in stages: --until stops a trial where an uninterrupted run would be at that step, with no
+    DONE; the rerun goes on to the spec's steps, then evaluates the agent files on final_episodes episodes."""
+    from raorl.sweep.trial import final_seed
+
+    spec = load_sweep_spec(write_spec(tmp_path, f"""
+        name: staged
+        steps: 200
+        batch_size: 32
+        eval_every: 100
+        eval_episodes: 1
+        final_episodes: 2
+        set: {TINY_NET}
+        grids: [{{datasets: ["{hopper_hdf5}"], algorithms: [rebrac], adversary: [false]}}]
+    """))
+    staged, whole = tmp_path / "staged", tmp_path / "whole"
+    (trial,) = expand_grid(spec)
+    run_sweep(spec, staged, backend="local", log=lambda _: None, until=100)
+    status = trial_status(trial, staged)
+    assert (status.state, status.step) == ("partial", 100) and not (trial_dir(staged, trial.name) / "DONE").exists()
+    with pytest.raises(ValueError, match="until=150: give a positive multiple of eval_every"):
+        run_sweep(spec, staged, backend="local", log=lambda _: None, until=150)
+    run_sweep(spec, staged, backend="local", log=lambda _: None)
+    run_sweep(spec, whole, backend="local", log=lambda _: None)
+    rows = [[{k: v for k, v in json.loads(line).items() if k not in ("wall_s", "updates_per_s")}
+             for line in (trial_dir(out, trial.name) / "metrics.jsonl").read_text().splitlines()]
+            for out in (staged, whole)]
+    assert rows[0] == rows[1] and [r["step"] for r in rows[0]] == [100, 200]
+    done = json.loads((trial_dir(staged, trial.name) / "DONE").read_text())
+    assert done["final"]["episodes"] == 2 and done["final"]["seed"] == final_seed(0) == 2_000_000_000
+    assert len(done["final"]["scores"]) == 1 and done["final"]["step"] == 200
+    assert trial_status(trial, staged).state == "done"

@@ -51,6 +51,10 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     """
     out_dir = Path(out_dir).resolve()
     trials = expand_grid(spec)
+    uneven = [t.name for t in trials if until is not None and (until < 1 or until % t.train.eval_every)]
+    if uneven:
+        raise ValueError(f"until={until}: give a positive multiple of eval_every ({uneven[0]} evaluates every "
+                         f"{next(t for t in trials if t.name == uneven[0]).train.eval_every} updates)")
     out_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(out_dir / SPEC_FILE, (json.dumps(spec_record(spec), indent=1) + "\n").encode())
     before = sweep_status(trials, out_dir)
