@@ -6,23 +6,31 @@ For each dataset the trials name: the largest relative difference, over state di
 state std (and the mean |s'-s|) each trial's config.json recorded and those of the dataset as built here.
 """
 
+import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
 from raorl.data import load
 
-if len(sys.argv) != 2:
-    sys.exit("usage: python scripts/dataset_drift.py RESULTS_DIR")
-recorded = {}
-for cfg_path in sorted((Path(sys.argv[1]) / "trials").glob("*/config.json")):
-    cfg = json.loads(cfg_path.read_text())
-    recorded.setdefault(cfg["dataset"], cfg)
-print("| dataset | max rel. diff of state std | max rel. diff of mean abs(s'-s) | return mean here |\n|---|---:|---:|---:|")
-for name, cfg in sorted(recorded.items()):
-    stats = load(name).stats
-    std = np.max(np.abs(stats.obs_std - np.asarray(cfg["obs_std"])) / np.asarray(cfg["obs_std"]))
-    diff = np.max(np.abs(stats.state_diff - np.asarray(cfg["state_diff"])) / np.asarray(cfg["state_diff"]))
-    print(f"| `{name}` | {std:.2%} | {diff:.2%} | {stats.return_mean:.1f} |")
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("results_dir", type=Path, help="a sweep's output directory (its trials/*/config.json are read)")
+    args = parser.parse_args()
+    recorded = {}
+    for cfg_path in sorted((args.results_dir / "trials").glob("*/config.json")):
+        cfg = json.loads(cfg_path.read_text())
+        recorded.setdefault(cfg["dataset"], cfg)
+    print("| dataset | max rel. diff of state std | max rel. diff of mean abs(s'-s) | return mean here |\n"
+          "|---|---:|---:|---:|")
+    for name, cfg in sorted(recorded.items()):
+        stats = load(name).stats
+        std = np.max(np.abs(stats.obs_std - np.asarray(cfg["obs_std"])) / np.asarray(cfg["obs_std"]))
+        diff = np.max(np.abs(stats.state_diff - np.asarray(cfg["state_diff"])) / np.asarray(cfg["state_diff"]))
+        print(f"| `{name}` | {std:.2%} | {diff:.2%} | {stats.return_mean:.1f} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -6,7 +6,7 @@ Each task is stepped STEPS times with uniform random actions (resetting at episo
 reset; the clock covers the steps only. Prints a markdown table for docs/antmaze_adroit.md.
 """
 
-import sys
+import argparse
 import time
 
 import gymnasium as gym
@@ -15,8 +15,6 @@ import numpy as np
 
 import raorl.envs  # noqa: F401  (registers the raorl/... ids)
 
-gym.register_envs(gymnasium_robotics)
-STEPS = int(sys.argv[1]) if len(sys.argv) > 1 else 5000
 TASKS = [
     ("raorl/antmaze-umaze-v2", "D4RL's evaluation, D4RL's ant (0.1 s a step)"),
     ("raorl/antmaze-large-v2", "D4RL's evaluation, D4RL's ant (0.1 s a step)"),
@@ -29,16 +27,27 @@ TASKS = [
     ("raorl/relocate-v1", "D4RL's reward and episode end"),
     ("AdroitHandPen-v1", "Gymnasium-Robotics as it is"),
 ]
-print(f"| task | what | steps/s ({STEPS} random steps) |\n|---|---|---:|")
-for env_id, what in TASKS:
-    env = gym.make(env_id)
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    actions = rng.uniform(-1, 1, (STEPS, *env.action_space.shape))
-    start = time.perf_counter()
-    for a in actions:
-        _, _, terminated, truncated, _ = env.step(a)
-        if terminated or truncated:
-            env.reset()
-    print(f"| `{env_id}` | {what} | {STEPS / (time.perf_counter() - start):,.0f} |")
-    env.close()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("steps", type=int, nargs="?", default=5000, help="random steps per task")
+    steps = parser.parse_args().steps
+    gym.register_envs(gymnasium_robotics)
+    print(f"| task | what | steps/s ({steps} random steps) |\n|---|---|---:|")
+    for env_id, what in TASKS:
+        env = gym.make(env_id)
+        env.reset(seed=0)
+        rng = np.random.default_rng(0)
+        actions = rng.uniform(-1, 1, (steps, *env.action_space.shape))
+        start = time.perf_counter()
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+        print(f"| `{env_id}` | {what} | {steps / (time.perf_counter() - start):,.0f} |")
+        env.close()
+
+
+if __name__ == "__main__":
+    main()

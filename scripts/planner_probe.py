@@ -8,7 +8,7 @@ policy, up to 1000 steps) and print whether it reached each goal and the torso h
 
 from __future__ import annotations
 
-import sys
+import argparse
 
 from raorl.data.antmaze.planner import steer
 from raorl.data.behaviour import ActorPolicy
@@ -19,8 +19,11 @@ EPISODES = (("umaze", (1, 3), (3, 2)), ("medium", (4, 4), (5, 6)), ("large", (3,
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("step", type=int, nargs="?", help="checkpoint step (default: the one AntMaze builds use)")
+    args = parser.parse_args()
     manifest = load_manifest("antmaze")
-    step = int(sys.argv[1]) if len(sys.argv) > 1 else goal_reaching_checkpoint(manifest).step
+    step = args.step if args.step is not None else goal_reaching_checkpoint(manifest).step
     checkpoint = next(c for c in manifest.checkpoints if c.step == step)
     params = load_checkpoint(manifest, checkpoint)
     print(f"checkpoint step {checkpoint.step}, evaluation return {checkpoint.return_mean:.1f}")

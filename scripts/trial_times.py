@@ -8,21 +8,28 @@ and docs/tuning.md come from this script; the Compute section of ``raorl report`
 trials whole (raorl.report.compute).
 """
 
+import argparse
 import json
-import sys
 from collections import defaultdict
 from pathlib import Path
 
-if len(sys.argv) != 2:
-    sys.exit("usage: python scripts/trial_times.py RESULTS_DIR")
-minutes: dict[str, list[float]] = defaultdict(list)
-for done in sorted((Path(sys.argv[1]) / "trials").glob("*/DONE")):
-    marker = json.loads(done.read_text())
-    # <dataset>__<algo>__<variant>[__<tag>]__s<seeds>: the method is everything between dataset and seeds
-    method = " ".join(marker["name"].split("__")[1:-1])
-    minutes[method].append(marker["duration_s"] / 60)
-print("| method | trials | min | max | mean (minutes) |\n|---|---:|---:|---:|---:|")
-for method, values in sorted(minutes.items()):
-    print(f"| {method} | {len(values)} | {min(values):.1f} | {max(values):.1f} | {sum(values) / len(values):.1f} |")
-total = sum(sum(v) for v in minutes.values())
-print(f"\n{sum(len(v) for v in minutes.values())} trials, {total / 60:.1f} core-hours of training + evaluation in all")
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("results_dir", type=Path, help="a sweep's output directory (its trials/*/DONE are read)")
+    args = parser.parse_args()
+    minutes: dict[str, list[float]] = defaultdict(list)
+    for done in sorted((args.results_dir / "trials").glob("*/DONE")):
+        marker = json.loads(done.read_text())
+        # <dataset>__<algo>__<variant>[__<tag>]__s<seeds>: the method is everything between dataset and seeds
+        method = " ".join(marker["name"].split("__")[1:-1])
+        minutes[method].append(marker["duration_s"] / 60)
+    print("| method | trials | min | max | mean (minutes) |\n|---|---:|---:|---:|---:|")
+    for method, values in sorted(minutes.items()):
+        print(f"| {method} | {len(values)} | {min(values):.1f} | {max(values):.1f} | {sum(values) / len(values):.1f} |")
+    total = sum(sum(v) for v in minutes.values())
+    print(f"\n{sum(len(v) for v in minutes.values())} trials, {total / 60:.1f} core-hours of training + evaluation in all")
+
+
+if __name__ == "__main__":
+    main()
