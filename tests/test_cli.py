@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -77,3 +78,26 @@ def test_help_says_in_words_what_leaving_an_option_out_means(name: str, capsys: 
     assert "{None" not in out and "(default: None)" not in out and "(default: )" not in out
     if name == "train":
         assert "--adversary, --no-adversary" in out and "(default: on, except for rorl)" in out
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["data", "list"]])
+def test_a_first_command_prints_no_warning(argv: list[str]) -> None:
+    """What a new user runs first prints what concerns them, no library's notice or warning."""
+    done = subprocess.run([sys.executable, "-W", "default", "-m", "raorl.cli", *argv], capture_output=True, text=True,
+                          env={**os.environ, "COLUMNS": "120"})
+    assert done.returncode == 0 and done.stdout
+    assert done.stderr == ""
+
+
+def test_gymnasium_robotics_adroit_notice_is_dropped_but_not_the_others() -> None:
+    """raorl's Adroit tasks restore D4RL's reward (raorl.envs.adroit), so Gymnasium-Robotics' notice that its v1
+    rewards changed is not printed once raorl.envs is imported; a notice of another kind still would be."""
+    code = ("import raorl.envs, gymnasium_robotics, farama_notifications as f; "
+            "print(sorted(f.notifications.get('gymnasium_robotics', {})))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "Adroit" not in done.stderr and done.stdout.strip() == "[]"
+    code = ("import farama_notifications as f, gymnasium_robotics as g; f.notifications['gymnasium_robotics']"
+            "[g.__version__] = 'another notice'; from raorl.envs.adroit import drop_adroit_reward_notice; "
+            "drop_adroit_reward_notice(); print(f.notifications['gymnasium_robotics'])")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "another notice" in done.stdout

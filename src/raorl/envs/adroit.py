@@ -33,6 +33,29 @@ TASKS: dict[str, str] = {
 EPISODE_STEPS: dict[str, int] = {"pen": 100, "door": 200, "hammer": 200, "relocate": 200}
 """D4RL's ``max_episode_steps`` (``d4rl/hand_manipulation_suite/__init__.py``)."""
 
+ADROIT_REWARD_NOTICE = "AdroitHandRelocateDense-v1, AdroitHandHammerDense-v1, AdroitHandDoorDense-v1"
+"""How the notice starts that Gymnasium-Robotics 1.2.1-1.4.2 print when first imported (farama_notifications)."""
+
+
+def drop_adroit_reward_notice() -> None:
+    """Keep Gymnasium-Robotics from printing, on its first import, that its v1 Adroit rewards changed in 1.2.1.
+
+    :class:`Adroit` restores D4RL's reward, so the notice concerns none of raorl's tasks, yet every command that
+    builds an AntMaze or Adroit environment would print it first. Only that notice is dropped; any other the
+    package carries still prints. Called when :mod:`raorl.envs` is imported, before any of its tasks imports
+    Gymnasium-Robotics (a program that imported it earlier has seen the notice already).
+    """
+    try:
+        from farama_notifications import notifications
+    except ImportError:
+        return
+    ours = notifications.get("gymnasium_robotics", {})
+    for version in [v for v, text in ours.items() if text.startswith(ADROIT_REWARD_NOTICE)]:
+        del ours[version]
+
+
+drop_adroit_reward_notice()
+
 PEN_DROPPED_HEIGHT = 0.075
 """D4RL's pen task ends when the pen's height falls below this (m)."""
 
