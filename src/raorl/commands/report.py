@@ -34,3 +34,7 @@ class ReportArgs:
     """With --readme, what the block gets: summary (the progress, claims, tables and figure links above) or
     radius-advice (a radius study's few lines: on each dataset the radius that made ReBRAC degrade less under the
     min-Q attack without leaving the data's level, or that none did, and whether an offline score can choose eps)."""
+    budgets: Annotated[tuple[int, ...], left_out("no budget rule")] = ()
+    """A pilot's candidate budgets in updates (e.g. 200000 300000 400000): report.md gains a "Budget pilot" section
+    with each seed's mean of its 3 evaluations up to each and the smallest at which every seed is above the data's
+    level (raorl.report.pilot)."""

@@ -29,6 +29,7 @@ plus a learning-curve figure per dataset and robustness figures. Every table sta
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from raorl.commands.report import ReadmePart, ReportArgs
@@ -38,6 +39,8 @@ from raorl.report.compute import compute, run_times
 from raorl.report.figures import learning_curves, robustness_figures
 from raorl.report.learned import data_levels, learned
 from raorl.report.learned import section as learned_section
+from raorl.sweep import SPEC_FILE, load_sweep_spec
+from raorl.report.pilot import budget_section, read_budgets
 from raorl.report.progress import progress
 from raorl.report.radius import radius_section, study_readings
 from raorl.report.radius_advice import advice
@@ -67,16 +70,17 @@ __all__ = ["README_END", "README_START", "readme_markers", "Method", "ReportArgs
 def run_report_cli(args: ReportArgs) -> list[str]:
     """``raorl report``: the written files, one per line."""
     return [str(p) for p in make_report(args.results_dir, args.out, readme=args.readme, block=args.block,
-                                        part=args.part)]
+                                        part=args.part, budgets=args.budgets)]
 
 
 def make_report(results_dir: str | Path, out_dir: str | Path | None = None, readme: str | Path | None = None,
-                block: str | None = None, part: ReadmePart = "summary") -> list[Path]:
+                block: str | None = None, part: ReadmePart = "summary", budgets: Sequence[int] = ()) -> list[Path]:
     """Write report.md and the figures for every result under ``results_dir``; returns the files written.
 
     With ``readme``, the progress, claims, Table 1, ablations, compute and attack tables (``part`` "summary"), or
     the radius study's advice (:mod:`raorl.report.radius_advice`, ``part`` "radius-advice"), also replace the block
-    between the markers of :func:`readme_markers` (``block``) in that file, with links relative to it.
+    between the markers of :func:`readme_markers` (``block``) in that file, with links relative to it. ``budgets``
+    adds a pilot's budget rule read at those update counts (:mod:`raorl.report.pilot`).
     """
     start, end = readme_markers(block)
     results_dir = Path(results_dir)
@@ -107,7 +111,9 @@ def make_report(results_dir: str | Path, out_dir: str | Path | None = None, read
                          "RAORL radii under the min-Q attack); leave out --part radius-advice")
     radius_lines, radius_pngs = radius_section(studied, pairs, out)
     figures += radius_pngs
-    details = [*statistics(comparisons, recent), *adversary_strength(runs), *radius_lines]
+    spec_seeds = load_sweep_spec(results_dir / SPEC_FILE).train.seeds if (results_dir / SPEC_FILE).exists() else None
+    details = [*budget_section(read_budgets(runs, levels, budgets, spec_seeds), budgets), *statistics(comparisons, recent),
+               *adversary_strength(runs), *radius_lines]
     lines = [f"# Results: {results_dir}", "", f"{len(runs)} runs, {len(scores)} (dataset, method) cells.", "",
              *summary, *details, *robustness_tables(pairs, scores),
              "## Figures", "", *(f"- [{p.relative_to(out)}]({p.relative_to(out)})" for p in figures), ""]

@@ -2,7 +2,7 @@
 # committed before any trial of it ran; nothing below changes once a trial has run.
 #   raorl data build raorl/antmaze/medium-play-v0 && raorl data build raorl/antmaze/large-play-v0
 #   raorl sweep antmaze_pilot --backend local --out results/antmaze_pilot --only NAME --until B
-#   raorl report results/antmaze_pilot        (its "Budget pilot" section applies the rule below)
+#   raorl report results/antmaze_pilot --budgets 200000 300000 400000   (its "Budget pilot" section applies the rule)
 #
 # Settings, the same in the pilot and the study: ReBRAC with CORL's AntMaze values as configs/rebrac/antmaze.yaml
 # holds them (batch 256, actor lr 3e-4, critic lr 5e-5, gamma 0.999, rewards x 100, raw states, the level's
