@@ -9,7 +9,7 @@ import pytest
 
 from raorl.data.registry import adroit_env_id
 from raorl.env_ids import adroit_task
-from raorl.envs.adroit import goal_reached
+from raorl.envs.adroit import goal_reached, pen_goal_achieved
 
 SIZES = {"pen": (45, 24, 100), "door": (39, 28, 200), "hammer": (46, 26, 200), "relocate": (39, 30, 200)}
 
@@ -89,3 +89,19 @@ def test_goal_reached_is_d4rls_success_rule() -> None:
     assert goal_reached("pen", np.array([0, 20, 21, 100])).tolist() == [False, False, True, True]
     assert goal_reached("door", np.array([25, 26])).tolist() == [False, True]
     assert adroit_task(adroit_env_id("pen")) == "pen" and adroit_task("Hopper-v5") is None
+
+
+def test_pen_goal_achieved_from_the_observation_is_the_tasks_success() -> None:
+    env = gym.make(adroit_env_id("pen"))
+    rng = np.random.default_rng(1)
+    seen = []
+    for seed in range(4):
+        env.reset(seed=seed)
+        for _ in range(100):
+            obs, _, terminated, truncated, info = env.step(rng.uniform(-0.3, 0.3, 24))
+            seen.append((bool(pen_goal_achieved(obs)), bool(info["success"])))
+            if terminated or truncated:
+                break
+    assert all(ours == theirs for ours, theirs in seen) and len(seen) > 50
+    assert pen_goal_achieved(np.concatenate([np.zeros(33), [0, 0, 1], [0, 0, 1], [0.01, 0, 0], np.zeros(3)])) \
+        and not pen_goal_achieved(np.concatenate([np.zeros(33), [0, 0, 1], [0, 0, 1], [0.1, 0, 0], np.zeros(3)]))

@@ -34,6 +34,8 @@ ANTMAZE_LEVELS: tuple[str, ...] = (
 
 ADROIT_TASKS: tuple[str, ...] = ("pen", "door", "hammer", "relocate")
 ADROIT_LEVELS: tuple[str, ...] = ("human", "cloned", "expert")
+PEN_LEVELS: tuple[str, ...] = ("expert", "cloned")
+"""The levels of raorl/pen/<level>-v0 built here (raorl.data.adroit.build); human needs human demonstrations."""
 
 
 def antmaze_maze(level: str) -> str:
@@ -103,6 +105,7 @@ SMALL_SUFFIX = "-small"
 
 MUJOCO_ID_PATTERN = f"raorl/<{'|'.join(LOCAL_TASKS)}>/<{'|'.join(LEVELS)}>[{SMALL_SUFFIX}]-v0"
 ANTMAZE_ID_PATTERN = f"raorl/antmaze/<{'|'.join(ANTMAZE_LEVELS)}>[{SMALL_SUFFIX}]-v0"
+ADROIT_ID_PATTERN = f"raorl/pen/<{'|'.join(PEN_LEVELS)}>[{SMALL_SUFFIX}]-v0"
 """The locally buildable ids (:func:`local_dataset_ids`, :func:`antmaze_dataset_ids`) as patterns, for messages."""
 
 
@@ -119,3 +122,8 @@ def local_dataset_ids() -> list[str]:
 def antmaze_dataset_ids() -> list[str]:
     """Every locally buildable AntMaze dataset id, ``raorl/antmaze/<level>[-small]-v0``."""
     return [f"raorl/antmaze/{level}{suffix}-v0" for suffix in ("", SMALL_SUFFIX) for level in ANTMAZE_LEVELS]
+
+
+def pen_dataset_ids() -> list[str]:
+    """Every locally buildable pen dataset id, ``raorl/pen/<level>[-small]-v0``."""
+    return [f"raorl/pen/{level}{suffix}-v0" for suffix in ("", SMALL_SUFFIX) for level in PEN_LEVELS]

@@ -18,6 +18,7 @@ from raorl.data.registry import (
     D4RL_FILE_IDS,
     LEVELS,
     LOCAL_TASKS,
+    PEN_LEVELS,
     REF_SCORES,
     SMALL_SUFFIX,
     evaluation_env_id,
@@ -80,13 +81,14 @@ def level_of(name: str) -> str | None:
 
 
 def parse_local_id(name: str) -> tuple[str, str, bool] | None:
-    """(family, level, small) of a locally buildable id such as raorl/hopper/medium-replay-small-v0 or
-    raorl/antmaze/large-play-v0, else None."""
+    """(family, level, small) of a locally buildable id such as raorl/hopper/medium-replay-small-v0,
+    raorl/antmaze/large-play-v0 or raorl/pen/cloned-v0, else None."""
     match = re.fullmatch(rf"raorl/([a-z0-9]+)/([a-z\-]+?)({re.escape(SMALL_SUFFIX)})?-v0", name)
     if match is None:
         return None
     mujoco = match[1] in LOCAL_TASKS and match[2] in LEVELS
-    if not mujoco and not (match[1] == "antmaze" and match[2] in ANTMAZE_LEVELS):
+    antmaze = match[1] == "antmaze" and match[2] in ANTMAZE_LEVELS
+    if not (mujoco or antmaze or (match[1] == "pen" and match[2] in PEN_LEVELS)):
         return None
     return match[1], match[2], match[3] is not None
 

@@ -59,6 +59,26 @@ drop_adroit_reward_notice()
 PEN_DROPPED_HEIGHT = 0.075
 """D4RL's pen task ends when the pen's height falls below this (m)."""
 
+PEN_ORIENTATION = slice(33, 36)
+PEN_DESIRED_ORIENTATION = slice(36, 39)
+PEN_OFFSET = slice(39, 42)
+"""Where pen's observation holds the pen's orientation, the goal's (unit vectors) and the pen's position minus the
+goal's (D4RL's order: hand qpos[:-6], object position, object velocity, the two orientations, the differences)."""
+PEN_GOAL_SIMILARITY = 0.95
+PEN_GOAL_DISTANCE = 0.075
+"""D4RL's pen reaches its goal at a step where the pen is within this distance (m) of the goal and the two
+orientations' dot product exceeds the similarity."""
+
+
+def pen_goal_achieved(observations: np.ndarray) -> np.ndarray:
+    """Per observation, D4RL's pen ``goal_achieved`` (Gymnasium-Robotics' ``info["success"]``) of the step that led
+    to it, from the observation alone (datasets keep no infos)."""
+    obs = np.asarray(observations)
+    similarity = np.sum(obs[..., PEN_ORIENTATION] * obs[..., PEN_DESIRED_ORIENTATION], axis=-1)
+    distance = np.linalg.norm(obs[..., PEN_OFFSET], axis=-1)
+    return (distance < PEN_GOAL_DISTANCE) & (similarity > PEN_GOAL_SIMILARITY)
+
+
 GOAL_STEPS: dict[str, int] = {"pen": 20, "door": 25, "hammer": 25, "relocate": 25}
 """D4RL's ``evaluate_success``: an episode reached the goal if the task's ``goal_achieved`` (Gymnasium-Robotics'
 ``info["success"]``) held on more than this many of its steps."""

@@ -58,7 +58,7 @@ from raorl.data.build.minari_writer import (
 )
 from raorl.data.build.rollout import MAX_LANES, Episode, rollout
 from raorl.data.minari_io import minari_root
-from raorl.data.registry import ANTMAZE_ID_PATTERN, MUJOCO_ID_PATTERN, REF_SCORES
+from raorl.data.registry import ADROIT_ID_PATTERN, ANTMAZE_ID_PATTERN, MUJOCO_ID_PATTERN, REF_SCORES
 from raorl.data.spec import parse_local_id
 from raorl.evaluation import normalized_score
 
@@ -73,8 +73,8 @@ __all__ = [
 def _parse_id(dataset_id: str) -> tuple[str, str, bool]:
     parsed = parse_local_id(dataset_id)
     if parsed is None:
-        raise ValueError(f"unknown dataset id {dataset_id!r}; locally buildable ids: {MUJOCO_ID_PATTERN} and "
-                         f"{ANTMAZE_ID_PATTERN}")
+        raise ValueError(f"unknown dataset id {dataset_id!r}; locally buildable ids: {MUJOCO_ID_PATTERN}, "
+                         f"{ANTMAZE_ID_PATTERN} and {ADROIT_ID_PATTERN}")
     return parsed
 
 
@@ -98,6 +98,10 @@ def build_dataset(
         from raorl.data.antmaze.build import build_antmaze_dataset
 
         return build_antmaze_dataset(dataset_id, seed, root, progress, overwrite, steps, asset_dir)
+    if family == "pen":  # D4RL's hand recipe: the expert's rollouts, or demonstrations and a policy cloned from them
+        from raorl.data.adroit.build import build_pen_dataset
+
+        return build_pen_dataset(dataset_id, seed, root, progress, overwrite, steps, asset_dir)
     root = Path(root) if root is not None else minari_root()
     refuse_existing(root / dataset_id, overwrite)
     manifest = load_manifest(family, asset_dir)

@@ -55,6 +55,15 @@ def sample_actions(
     return jax.vmap(act, in_axes=(None, 0, 0))(params, obs, keys)
 
 
+@jax.jit
+def add_noise(actions: jax.Array, noise_key: jax.Array, episodes: jax.Array, steps: jax.Array,
+              scale: jax.Array) -> jax.Array:
+    """``actions`` + N(0, scale^2) per dimension, keyed by (episode, step) alone, clipped to [-1, 1]."""
+    keys = jax.vmap(lambda e, t: jax.random.fold_in(jax.random.fold_in(noise_key, e), t))(episodes, steps)
+    noise = jax.vmap(lambda k, a: jax.random.normal(k, a.shape, a.dtype))(keys, actions)
+    return jnp.clip(actions + scale * noise, -1.0, 1.0)
+
+
 def stream_tag(label: str) -> int:
     """The 31-bit integer that names random stream ``label`` (for ``jax.random.fold_in`` and seed sequences)."""
     # fold_in takes a 32-bit integer; crc32 is stable across processes (unlike hash())
@@ -67,9 +76,11 @@ def _reset_seed(seed: int, tag: int, episode: int) -> int:
 
 def rollout(
     env_id: str, params: Any, act_dim: int, hidden_dims: tuple[int, ...], steps: int, seed: int, label: str,
-    bar: tqdm | None = None,
+    bar: tqdm | None = None, action_noise: float = 0.0,
 ) -> list[Episode]:
     """Episodes 0, 1, ... of the stream ``label`` until ``steps`` transitions; the last one is cut to fit.
+    ``action_noise`` > 0 adds N(0, action_noise^2) to every sampled action (clipped to [-1, 1]), keyed like the
+    actor's own noise; the recorded action is the one the environment received.
 
     Episodes run in lock-step on up to :data:`MAX_LANES` environments. A running episode is
     stopped as soon as it surely reaches past the budget: the episodes before it have at least
@@ -77,6 +88,7 @@ def rollout(
     """
     tag = stream_tag(label)
     stream_key = jax.random.fold_in(jax.random.PRNGKey(seed), tag)
+    noise_key = jax.random.fold_in(stream_key, stream_tag("action noise"))
     params = jax.tree_util.tree_map(jnp.asarray, params)
     envs = [make_env(env_id) for _ in range(min(MAX_LANES, math.ceil(steps / 1000)))]
     n_lanes = len(envs)
@@ -115,7 +127,10 @@ def rollout(
         active = np.flatnonzero(lane_ep >= 0)
         batch_obs[:n_lanes] = obs_buf[np.arange(n_lanes), lane_len]
         batch_ep[:n_lanes], batch_t[:n_lanes] = np.maximum(lane_ep, 0), lane_len
-        actions = np.asarray(sample_actions(params, batch_obs, stream_key, batch_ep, batch_t, act_dim, hidden_dims))
+        actions = sample_actions(params, batch_obs, stream_key, batch_ep, batch_t, act_dim, hidden_dims)
+        if action_noise > 0:
+            actions = add_noise(actions, noise_key, batch_ep, batch_t, jnp.float32(action_noise))
+        actions = np.asarray(actions)
         for lane in active:
             t = lane_len[lane]
             obs, rew, term, trunc, _ = envs[lane].step(actions[lane])
