@@ -86,3 +86,18 @@ def test_repeat_to_cycles_the_demonstrations_and_cuts_the_last() -> None:
     assert [(e.index, len(e)) for e in out] == [(0, 3), (1, 2), (0, 3), (1, 1)]
     with pytest.raises(ValueError, match="no demonstration transitions"):
         repeat_to([], 5)
+
+
+def test_the_datasets_doc_and_list_show_the_pen_rows(pen_assets: Path, tmp_path: Path) -> None:
+    from raorl.data.build import list_datasets, write_datasets_doc
+
+    root = tmp_path / "minari"
+    build_pen_dataset("raorl/pen/expert-small-v0", root=root, progress=False, steps=300, asset_dir=pen_assets)
+    doc = write_datasets_doc(tmp_path / "datasets.md", small=True, root=root).read_text()
+    assert "## Adroit pen" in doc and "No human data exists here" in doc
+    row = next(line for line in doc.splitlines() if line.startswith("| `raorl/pen/expert-small-v0`"))
+    assert "| 300 |" in row and "not built" not in row
+    assert "| `raorl/pen/cloned-small-v0` | not built |" in doc
+    listed = {e.dataset_id: e for e in list_datasets(root)}
+    assert listed["raorl/pen/expert-small-v0"].present and not listed["raorl/pen/cloned-v0"].present
+    assert listed["raorl/pen/cloned-v0"].location.startswith("build: raorl data build raorl/pen/cloned-v0")

@@ -131,6 +131,7 @@ def write_datasets_doc(path: Path, small: bool = False, root: Path | None = None
             "SAC training not finished: medium and expert may change once it is; rebuild with --overwrite"
         lines.append(f"- {family} ({', '.join(levels)}): seed {seed}, checkpoints up to step {last:,} ({state}).")
     lines += _antmaze_lines(present, suffix)
+    lines += _pen_lines(present, suffix)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
@@ -175,5 +176,49 @@ def _antmaze_lines(present: dict, suffix: str) -> list[str]:
             f"| `{dataset_id}` | {s['n_transitions']:,} | {s['n_episodes']:,} | {_pct(info.get('success_rate'))}"
             f" | {_pct(info.get('commanded_success_rate'))} | {_pct(info.get('coverage'))} | {d4rl}"
             f" | {info['checkpoint']['step']:,} |"
+        )
+    return lines
+
+
+D4RL_PEN: dict[str, str] = {"expert": "5,000 episodes of up to 100 steps (~500k)",
+                             "cloned": "~500k, half demonstrations"}
+"""D4RL's pen-<level>-v1 as its recipe describes them (Fu et al., 2020): the sizes our builds follow."""
+
+
+def _pen_lines(present: dict, suffix: str) -> list[str]:
+    """The Adroit pen table: size, normalised mean, goal-reached rate, and what stands where D4RL had human data."""
+    from raorl.data.adroit.build import DEMONSTRATION_NOISE, DEMONSTRATIONS  # it imports this package
+
+    lines = [
+        "",
+        "## Adroit pen",
+        "",
+        "`raorl/pen/<expert|cloned>" + suffix + "-v0` follow D4RL's hand recipe (raorl.data.adroit.build) on D4RL's pen"
+        " task (raorl.envs.adroit: its dense reward, 100-step episodes that end when the pen drops), with the pen SAC"
+        " behaviour policy (`raorl behaviour train pen`) in the place of DAPG's expert: expert = rollouts of its best"
+        " checkpoint, acting with its own stochasticity. **No human data exists here**: the cloned level's"
+        f" demonstrations are {DEMONSTRATIONS} episodes of that expert with N(0, {DEMONSTRATION_NOISE}^2) action noise, a"
+        " policy is cloned from them by maximum likelihood, and the dataset is its rollouts for one half and the"
+        " demonstrations, repeated, for the other. Normalised = D4RL's pen scale (100 = DAPG's expert, 3076.8); goal"
+        " reached = D4RL's rule (the pen within 0.075 m of the goal and oriented within the similarity 0.95 on more"
+        " than 20 of an episode's steps). The expert checkpoint's level is its own, not D4RL's expert's.",
+        "",
+        "| dataset | transitions | episodes | normalised mean | goal reached | expert checkpoint (step, normalised)"
+        " | demonstrations (normalised, goal reached) | D4RL v1 size |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for level, d4rl in D4RL_PEN.items():
+        dataset_id = f"raorl/pen/{level}{suffix}-v0"
+        info = present.get(dataset_id, {}).get("raorl")
+        if not info:
+            lines.append(f"| `{dataset_id}` | not built | | | | | | {d4rl} |")
+            continue
+        s, e = info["summary"], info["expert"]
+        demos = info.get("demonstrations")
+        shown = "–" if demos is None else f"{demos['normalized_mean']:.1f}, {_pct(demos['goal_reached'])}"
+        lines.append(
+            f"| `{dataset_id}` | {s['n_transitions']:,} | {s['n_episodes']:,} | {_fmt(s.get('normalized_mean'))}"
+            f" | {_pct(info.get('goal_reached'))} | {e['step']:,}, {e['normalized_mean']:.1f} | {shown}"
+            f" | {d4rl} |"
         )
     return lines
