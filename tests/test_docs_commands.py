@@ -225,7 +225,7 @@ def check_raorl(found: Found, capsys: pytest.CaptureFixture) -> None:
     for words in variants(found.text):
         argv = fill(words, found.where)[1:]
         line = shlex.join(["raorl", *argv])
-        if len(argv) == len(_command_words(argv)):
+        if not argv[0].startswith("-") and len(argv) == len(_command_words(argv)):
             assert any(name == " ".join(argv) or name.startswith(" ".join(argv) + " ") for name in COMMANDS), \
                 f"{found.where}: `{line}` names no raorl command"
             continue
