@@ -32,9 +32,10 @@ SMALL_ENSEMBLE = {"sac_n": {"num_critics": 3}, "rorl": {"num_critics": 3, "num_s
 
 
 def tiny_config(algo: str, **overrides: Any) -> Any:
-    """A hopper-medium config with tiny networks."""
-    return get_config(algo, "hopper-medium-v2", hidden_dims=(8,), batch_size=BATCH, total_steps=100,
-                      **{**SMALL_ENSEMBLE.get(algo, {}), **overrides})
+    """A hopper-medium config with tiny networks (overrides may change their sizes too)."""
+    return get_config(algo, "hopper-medium-v2",
+                      **{"hidden_dims": (8,), "batch_size": BATCH, "total_steps": 100, **SMALL_ENSEMBLE.get(algo, {}),
+                         **overrides})
 
 
 def base_config(algo: str) -> Any:
@@ -45,17 +46,17 @@ def raorl_config(algo: str, **overrides: Any) -> Any:
     return tiny_config(algo, **{"alpha": 0.5, "eps_scale": 0.5, **overrides})
 
 
-def random_batches(n: int, seed: int = 1) -> list[Batch]:
+def random_batches(n: int, seed: int = 1, size: int = BATCH) -> list[Batch]:
     rng = np.random.default_rng(seed)
 
     def one() -> Batch:
         return Batch(
-            observations=rng.normal(size=(BATCH, OBS_DIM)).astype(np.float32),
-            actions=rng.uniform(-1, 1, (BATCH, ACT_DIM)).astype(np.float32),
-            rewards=rng.normal(size=BATCH).astype(np.float32),
-            next_observations=rng.normal(size=(BATCH, OBS_DIM)).astype(np.float32),
-            next_actions=rng.uniform(-1, 1, (BATCH, ACT_DIM)).astype(np.float32),
-            dones=(rng.uniform(size=BATCH) < 0.1).astype(np.float32),
+            observations=rng.normal(size=(size, OBS_DIM)).astype(np.float32),
+            actions=rng.uniform(-1, 1, (size, ACT_DIM)).astype(np.float32),
+            rewards=rng.normal(size=size).astype(np.float32),
+            next_observations=rng.normal(size=(size, OBS_DIM)).astype(np.float32),
+            next_actions=rng.uniform(-1, 1, (size, ACT_DIM)).astype(np.float32),
+            dones=(rng.uniform(size=size) < 0.1).astype(np.float32),
         )
 
     return [one() for _ in range(n)]
