@@ -9,7 +9,7 @@ Each part is timed on the real thing ``raorl sweep`` runs for one interval of a 
   caches: the difference is what sampling from the large buffer costs;
 * ``updates (Hopper-shaped)``: the same config on 1M random transitions of Hopper's sizes (obs 11, act 3), for
   what AntMaze's 29-number states and 8 actions cost over MuJoCo's;
-* ``evaluation``: :func:`raorl.train.evaluate_states` on ``--episodes`` episodes of the level's evaluation task
+* ``evaluation``: :func:`raorl.runs.evaluate.evaluate_states` on ``--episodes`` episodes of the level's evaluation task
   (the agent as trained for ``--updates`` updates; an agent that never reaches the goal runs every episode to
   the time limit, the dearest case), with the part of it spent in the policy's calls;
 * ``checkpoint and logs``: what the loop writes after each interval (state.msgpack, meta.json, metrics.jsonl
@@ -46,6 +46,9 @@ from raorl.checkpoint import atomic_write_bytes, save_state  # noqa: E402
 from raorl.data import load  # noqa: E402
 from raorl.jsonl import append_rows  # noqa: E402
 from raorl.machine import cpu_identity, single_thread_xla  # noqa: E402
+from raorl.runs.evaluate import act_batch, eval_seed  # noqa: E402
+from raorl.runs.files import slice_seed, stored_actors  # noqa: E402
+from raorl.runs.load import STATE_FILE  # noqa: E402
 
 SMALL_ROWS = 10_000
 """Rows of the cache-resident buffer the 1M one is compared with."""
@@ -109,17 +112,17 @@ def main(cfg: SplitConfig) -> dict:
     policy_s = [0.0]
 
     def evaluation() -> None:
-        states = train.stored_actors(carry[0], "float16")
-        state = train.slice_seed(states, 0)
+        states = stored_actors(carry[0], "float16")
+        state = slice_seed(states, 0)
 
         def policy(obs: np.ndarray) -> np.ndarray:
             t0 = time.perf_counter()
-            out = np.asarray(train.act_batch(state, obs, cfg.algo, acfg))
+            out = np.asarray(act_batch(state, obs, cfg.algo, acfg))
             policy_s[0] += time.perf_counter() - t0
             return out
 
         from raorl.evaluation import make_env, run_episodes
-        run_episodes(lambda: make_env(ds.env_id), policy, cfg.episodes, seed=train.eval_seed(0, cfg.eval_every))
+        run_episodes(lambda: make_env(ds.env_id), policy, cfg.episodes, seed=eval_seed(0, cfg.eval_every))
 
     scratch = Path(tempfile.mkdtemp(prefix="antmaze_split_"))
 
@@ -133,7 +136,7 @@ def main(cfg: SplitConfig) -> dict:
             if m not in ("step", "seed"):
                 writer.add_scalar(f"seed0/{m}", v, cfg.eval_every)
         append_rows(scratch / "metrics.jsonl", [row])
-        save_state(scratch / "checkpoint" / train.STATE_FILE, (carry[0], carry[1], np.int64(cfg.eval_every)))
+        save_state(scratch / "checkpoint" / STATE_FILE, (carry[0], carry[1], np.int64(cfg.eval_every)))
         atomic_write_bytes(scratch / "checkpoint" / "meta.json", json.dumps({"step": cfg.eval_every}).encode())
         writer.close()
 

@@ -45,6 +45,7 @@ import numpy as np
 from raorl import algos, train
 from raorl.data import TransitionDataset
 from raorl.machine import single_thread_xla
+from raorl.runs.files import slice_seed
 from raorl.validation import RULES, AtLeastOne, NonEmpty, check_fields
 
 OBS_DIM, ACT_DIM = 11, 3
@@ -217,7 +218,7 @@ def update_flops(algo_name: str, acfg: Any, states: Any, data: dict[str, jax.Arr
     count was within 1% of the compiled module's.
     """
     algo = algos.ALGOS[algo_name]
-    state = train.slice_seed(states, 0)
+    state = slice_seed(states, 0)
     batch = train.sample_batch(jax.random.PRNGKey(0), data, acfg.batch_size)
 
     def count(**kwargs: bool) -> float:

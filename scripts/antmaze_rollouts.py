@@ -9,7 +9,7 @@ its goal), and how many of the others leave the cell. Usage:
     python scripts/antmaze_rollouts.py RUN_DIR [--episodes N] [--seed S] [--plot PNG] [--data]
 
 Episodes use reset seeds S..S+N-1; by default those of the run's last evaluation in training
-(raorl.train.eval_seed), rolled as that evaluation rolled them (raorl.evaluation.run_episodes, the run's JAX
+(raorl.runs.evaluate.eval_seed), rolled as that evaluation rolled them (raorl.evaluation.run_episodes, the run's JAX
 policy), so with the run's own number of evaluation episodes "reached" counts the episodes behind its last
 logged score, which the output prints beside it.
 """
@@ -138,7 +138,8 @@ def plot(traces: list[Trace], frame: Frame, path: Path, title: str) -> None:
 
 def main() -> None:
     from raorl.report.runs import load_run_result
-    from raorl.train import act_batch, eval_seed, load_run
+    from raorl.runs.evaluate import act_batch, eval_seed
+    from raorl.runs.load import load_run
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("run_dir", type=Path)

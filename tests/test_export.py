@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from raorl.export import NumpyActor, export_run
-from raorl.train import TrainConfig, load_run, train
+from raorl.runs.load import load_run
+from raorl.train import TrainConfig, train
 
 
 @pytest.mark.parametrize("algo", ["rebrac", "td3bc", "iql", "rorl"])

@@ -12,7 +12,8 @@ import pytest
 
 from raorl import train as train_mod
 from raorl.cli import main
-from raorl.train import TrainConfig, TrainingDiverged, load_checkpoint, train
+from raorl.runs.load import load_checkpoint
+from raorl.train import TrainConfig, TrainingDiverged, train
 from tests.test_train import tiny_cfg
 
 

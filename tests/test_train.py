@@ -13,7 +13,8 @@ import pytest
 from raorl import train as train_mod
 from raorl.cli import main
 from raorl.data import load
-from raorl.train import TrainConfig, load_checkpoint, load_run, train
+from raorl.runs.load import load_checkpoint, load_run
+from raorl.train import TrainConfig, train
 
 # tiny networks keep compile and update time to seconds
 TINY = ("hidden_dims=[32,32]",)

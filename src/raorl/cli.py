@@ -48,7 +48,7 @@ def _cmd_train(args: TrainConfig) -> None:
 
 
 def _cmd_eval(args: EvalArgs) -> None:
-    from raorl.train import evaluate_run
+    from raorl.runs.evaluate import evaluate_run
 
     res = evaluate_run(args.run_dir, episodes=args.episodes, seed=args.seed)
     for seed, m, s in zip(res["seeds"], res["score_mean"], res["score_std"]):
@@ -166,7 +166,7 @@ def _cmd_tuning(args: TuningArgs) -> None:
 
 
 def _cmd_upgrade(args: UpgradeArgs) -> None:
-    from raorl.run_upgrade import find_old_runs, upgrade_run
+    from raorl.runs.upgrade import find_old_runs, upgrade_run
 
     runs = find_old_runs(args.runs)
     for run in runs:

@@ -126,7 +126,7 @@ def save_onnx(path: str | Path, layers: list[dict[str, np.ndarray]], obs_mean: n
 
 def export_run(run_dir: str | Path, fmt: str = "npz", out: str | Path | None = None) -> list[Path]:
     """Write one deployable actor per seed of a run; returns the files written."""
-    from raorl.train import load_run
+    from raorl.runs.load import load_run
 
     run = load_run(run_dir)
     out_dir = Path(out) if out else Path(run_dir) / "export"

@@ -5,12 +5,14 @@ the dataset held on the device and runs ``eval_every`` updates of every seed. Be
 evaluates each seed in the Gymnasium task, logs, and checkpoints. Because the chunk boundaries
 are the evaluation steps and all randomness lives in the checkpointed state, a resumed run
 reproduces an uninterrupted one bit for bit.
+
+The run directory's files are raorl.runs's, one module per part (what config.json records, the resume check,
+the agent files, the lock, reading a run back); this module writes them as it trains.
 """
 
 from __future__ import annotations
 
 import json
-import platform
 import time
 from dataclasses import dataclass, field
 from functools import partial
@@ -18,36 +20,25 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-import gymnasium as gym
 import jax
 import jax.numpy as jnp
 import numpy as np
-from flax.traverse_util import flatten_dict
 
 from raorl import adversary, algos
 from raorl.checkpoint import atomic_write_bytes, load_state, save_state
-from raorl.commands.train import TrainConfig, WeightsDtype
+from raorl.commands.train import TrainConfig
 from raorl.curves import plot_score_curves
 from raorl.data import Batch, TransitionDataset, load
 from raorl.data.spec import DatasetSpec
 from raorl.data.task import evaluable, with_task
 from raorl.data.spec import parse as parse_spec
-from raorl.evaluation import make_env, normalized_score, run_episodes
-from raorl.jsonl import append_rows, read_rows, write_rows
-from raorl.machine import cpu_record
-from raorl.run_lock import run_lock
-from raorl.run_files import (
-    AgentWeights,
-    agent_files,
-    agent_path,
-    as_stored,
-    legacy_actor_path,
-    read_agent,
-    save_agent,
-)
-from raorl.validation import jsonable
-
-STATE_FILE = "state.msgpack"
+from raorl.jsonl import append_rows, write_rows
+from raorl.runs.evaluate import eval_seed, evaluate_states
+from raorl.runs.files import agent_files, save_agents, slice_seed, stored_actors
+from raorl.runs.load import STATE_FILE, read_metrics
+from raorl.runs.lock import run_lock
+from raorl.runs.record import run_record
+from raorl.runs.resume import check_resume
 
 
 @dataclass
@@ -208,153 +199,18 @@ def init_states(algo: ModuleType, acfg: Any, seed: int, n_seeds: int, ds: Transi
     return init(init_keys), loop_keys
 
 
-def slice_seed(tree: Any, k: int) -> Any:
-    return jax.tree_util.tree_map(lambda x: x[k], tree)
-
-
-def eval_seed(first_seed: int, step: int) -> int:
-    """The reset seed of the first episode of a run's evaluation at ``step`` (episode ``i`` gets this + i): one
-    stream per run and step, so re-evaluating a run's agent files at that seed reproduces the logged score."""
-    return first_seed * 1_000_003 + step
-
-
-@partial(jax.jit, static_argnames=("algo_name", "acfg"))
-def act_batch(state: Any, obs: jax.Array, algo_name: str, acfg: Any) -> jax.Array:
-    """Deterministic actions of one seed's policy for raw observations; compiled once per config."""
-    return algos.ALGOS[algo_name].act(state, obs, acfg)
-
-
-def evaluate_states(algo_name: str, acfg: Any, states: Any, n_seeds: int, env_id: str,
-                    episodes: int, seed: int, ref: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
-    """Normalised score (mean, std over episodes) of every seed's deterministic policy, episode ``i`` reset with
-    ``seed + i``."""
-    means, stds = np.zeros(n_seeds), np.zeros(n_seeds)
-    for k in range(n_seeds):
-        state = slice_seed(states, k)
-        policy = lambda o, state=state: act_batch(state, o, algo_name, acfg)  # noqa: E731
-        stats = run_episodes(lambda: make_env(env_id), policy, episodes, seed=seed)
-        scores = normalized_score(stats.returns, *ref)
-        means[k], stds[k] = scores.mean(), scores.std()
-    return means, stds
-
-
 def default_run_dir(cfg: TrainConfig) -> Path:
     name = parse_spec(cfg.dataset).slug
     tag = f"{cfg.algo}{'-raorl' if cfg.adversary else ''}"
     return Path("runs") / f"{name}-{tag}-{time.strftime('%Y%m%d-%H%M%S')}"
 
 
-def _versions() -> dict[str, str]:
-    import flax
-    import optax
-
-    return {"jax": jax.__version__, "flax": flax.__version__, "optax": optax.__version__,
-            "gymnasium": gym.__version__, "python": platform.python_version(), "machine": platform.platform(),
-            **cpu_record()}
-
-
-def train_record(cfg: TrainConfig) -> dict[str, Any]:
-    """The TrainConfig as JSON (config.json's and a sweep's DONE ``train``), without where and how it runs."""
-    return {k: v for k, v in jsonable(cfg).items() if k not in ("out", "resume")}
-
-
-def run_record(cfg: TrainConfig, acfg: Any, ds: TransitionDataset) -> dict[str, Any]:
-    """config.json: everything a later eval, export or attack needs, without the dataset or configs/.
-
-    ``algo`` is the resolved algorithm config (what :func:`load_run` rebuilds from); the raw-unit
-    state statistics let the attacks scale their ball without reloading the dataset.
-    """
-    return {"train": train_record(cfg), "profile": algos.resolve_profile(cfg.profile, ds.spec, cfg.steps),
-            "algo": jsonable(acfg), "dataset": ds.name, "env_id": ds.env_id,
-            "ref_min_score": ds.ref_min_score, "ref_max_score": ds.ref_max_score,
-            "obs_dim": int(ds.observations.shape[1]), "act_dim": int(ds.actions.shape[1]),
-            "obs_mean": ds.stats.obs_mean.tolist(), "obs_std": ds.stats.obs_std.tolist(),
-            "state_diff": ds.stats.state_diff.tolist(), "data": data_record(ds), "versions": _versions()}
-
-
-def first_difference(saved: Any, now: Any, path: str) -> str | None:
-    """The first field (dotted path) where ``now`` differs from ``saved``, described, or None; fields the saved
-    record lacks (added to the configs since) are not differences."""
-    if isinstance(saved, dict) and isinstance(now, dict):
-        for key in saved:
-            if key in now and (diff := first_difference(saved[key], now[key], f"{path}.{key}")) is not None:
-                return diff
-        return None
-    return None if saved == now else f"{path} was {saved!r} when the run started, now {now!r}"
-
-
-RESUME_FIELDS: tuple[str, ...] = ("dataset", "task", "algo", "adversary", "alpha", "eps", "eps_unit", "steps", "seeds", "seed",
-                                  "batch_size", "eval_every", "eval_episodes", "set", "weights_dtype", "save_critic")
-"""The TrainConfig fields a resume must repeat; ``steps`` may grow where the algorithm's schedule allows, and
-``profile`` must resolve to the saved run's (:func:`check_resume`)."""
-
-
-def check_resume(record: dict[str, Any], cfg: TrainConfig, acfg: Any, ds: TransitionDataset, algo: ModuleType,
-                 run_dir: Path) -> int | None:
-    """Refuse a resume that would continue another run than config.json's ``record``, naming the field; returns the
-    saved number of steps when ``cfg`` extends the run to more (None when it continues it as it was).
-
-    More steps continue the run only where no schedule depends on the total (``algo.SCHEDULE_USES_TOTAL_STEPS``):
-    then the extended run equals one trained to the larger number from the start.
-    """
-    saved = record["train"]
-    extended_from = None
-    for key in RESUME_FIELDS:
-        before = saved.get(key, jsonable(getattr(TrainConfig, key)))
-        now = jsonable(getattr(cfg, key))
-        if key == "steps" and now > before:
-            if algo.SCHEDULE_USES_TOTAL_STEPS:
-                raise ValueError(f"--resume: steps: {cfg.algo}'s learning-rate schedule was set for the saved run's "
-                                 f"{before} updates, so {now} would not be that run continued; train a new run with "
-                                 f"--steps {now} and another --out")
-            extended_from = before
-        elif now != before:
-            hint = " (a run can be extended to more steps, not cut to fewer)" if key == "steps" else ""
-            raise ValueError(f"--resume: {key} differs from the saved run ({before!r}){hint}")
-    profile = algos.resolve_profile(cfg.profile, ds.spec, cfg.steps)
-    if "profile" in record and profile != record["profile"]:
-        raise ValueError(f"--resume: profile: {cfg.profile} means {profile} at {cfg.steps} updates, but the saved run "
-                         f"trained with {record['profile']}; pass --profile {record['profile']} to continue it")
-    # the same flags resolve through today's configs/ and dataset: an edited YAML or a rebuilt dataset
-    # would continue another run than the one config.json describes
-    algo_now = jsonable(acfg)
-    if extended_from is not None:
-        algo_now = {**algo_now, "total_steps": record.get("algo", {}).get("total_steps", algo_now["total_steps"])}
-    for block, now_block in (("algo", algo_now), ("data", data_record(ds))):
-        diff = first_difference(record.get(block, {}), now_block, block)
-        if diff is not None:
-            raise ValueError(f"--resume: {run_dir / 'config.json'}: {diff}; start a new run with another --out")
-    return extended_from
-
-
-def data_record(ds: TransitionDataset) -> dict[str, Any]:
-    """config.json's ``data``: the training data's size and own level (TransitionDataset.data_level), which the
-    report sets each result against (a base algorithm that ends below its data has not learned)."""
-    return {"transitions": ds.stats.n_transitions, "episodes": ds.stats.n_episodes,
-            "return_mean": ds.stats.return_mean, "level": ds.data_level}
-
-
-def stored_actors(states: Any, dtype: WeightsDtype) -> Any:
-    """The states with the actor rounded as the agent files store it (see raorl.run_files); evaluation
-    reads nothing else of the state, so the critic is left alone."""
-    return states.replace(actor=as_stored(states.actor, dtype))
-
-
-def save_agents(run_dir: Path, states: Any, first_seed: int, dtype: WeightsDtype, save_critic: bool) -> None:
-    """One agent file per seed of ``states`` (leading seed axis): actor, critic (if ``save_critic``), obs transform."""
-    for k in range(jax.tree_util.tree_leaves(states.actor)[0].shape[0]):
-        s = slice_seed(states, k)
-        save_agent(agent_path(run_dir, first_seed + k), AgentWeights(
-            actor=s.actor, critic=s.critic if save_critic else None, obs_mean=np.asarray(s.obs_mean),
-            obs_std=np.asarray(s.obs_std), dtype=dtype))
-
-
 def train(cfg: TrainConfig, log: Any = print, progress: bool = True, hold_lock: bool = True,
           until: int | None = None) -> TrainResult:
     """Run (or resume) training; see the module docstring for the structure.
 
-    The run directory's lock (:func:`raorl.run_lock.run_lock`) is held throughout, so a second process training
-    into it fails at once with :class:`raorl.run_lock.RunBusy`; ``hold_lock=False`` is for a caller that holds it
+    The run directory's lock (:func:`raorl.runs.lock.run_lock`) is held throughout, so a second process training
+    into it fails at once with :class:`raorl.runs.lock.RunBusy`; ``hold_lock=False`` is for a caller that holds it
     already (a sweep's trial). ``until`` (a multiple of ``cfg.eval_every``) stops the run once that many updates
     are done, resumable, its record unchanged: a resume goes on to ``cfg.steps`` exactly as an uninterrupted run
     (a budget fixed in stages, such as a pilot's, without a run extended after the fact).
@@ -414,7 +270,7 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool, unt
             log(f"extending {run_dir} from {extended_from} to {cfg.steps} updates")
         states, keys, saved_step = load_state(ckpt_dir / STATE_FILE, (states, keys, np.int64(0)))
         step = int(saved_step)
-        history = [r for r in _read_metrics(run_dir / "metrics.jsonl") if r["step"] <= step]
+        history = [r for r in read_metrics(run_dir / "metrics.jsonl") if r["step"] <= step]
         write_rows(run_dir / "metrics.jsonl", history)
         log(f"resuming {run_dir} at step {step}")
     else:
@@ -485,119 +341,3 @@ def _train_locked(cfg: TrainConfig, run_dir: Path, log: Any, progress: bool, unt
     timing["total"] = time.perf_counter() - started
     return TrainResult(run_dir=run_dir, step=step, scores=np.asarray(scores), history=history,
                        data_level=ds.data_level, timing=timing)
-
-
-def _read_metrics(path: Path) -> list[dict[str, Any]]:
-    """The rows of a metrics.jsonl; a cut last line follows the last checkpoint (rows are appended before it is
-    saved), so dropping it loses nothing the resume does not recompute."""
-    return [row for _, row in read_rows(path)[0]]
-
-
-@dataclass
-class TrainedRun:
-    """A run loaded from its committed files, for evaluation, robustness or export."""
-
-    run_dir: Path
-    config: dict[str, Any]
-    algo: ModuleType
-    acfg: Any
-    states: Any
-    """Every seed's agent state (leading seed axis); only actor, critic and obs_mean/obs_std are real."""
-    step: int
-    has_critic: bool
-    """Whether the agent files hold the critic (the min-Q attack needs it)."""
-
-    @property
-    def seeds(self) -> list[int]:
-        first = self.config["train"]["seed"]
-        return list(range(first, first + self.config["train"]["seeds"]))
-
-    def state(self, k: int) -> Any:
-        return slice_seed(self.states, k)
-
-
-def read_run_config(run_dir: str | Path) -> tuple[dict[str, Any], ModuleType, Any]:
-    """(config.json, algorithm module, its Config as the run resolved it): never today's configs/."""
-    path = Path(run_dir) / "config.json"
-    if not Path(run_dir).exists():
-        raise FileNotFoundError(f"run directory {run_dir}: no such file or directory")
-    if not path.exists():
-        raise FileNotFoundError(f"{run_dir} is not a raorl run directory: config.json is missing")
-    try:
-        config = json.loads(path.read_text())
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{path}: not JSON ({err.msg})") from err
-    for key in ("train", "algo", "obs_dim", "act_dim", "env_id"):
-        if key not in config:
-            raise ValueError(f"{path}: field {key!r} is missing")
-    name = config["train"].get("algo")
-    if name not in algos.ALGOS:
-        raise ValueError(f"{path}: field train.algo is {name!r}; known: {', '.join(algos.ALGOS)}")
-    return config, algos.ALGOS[name], algos.config_from_record(name, config["algo"], where=f"{path} algo")
-
-
-def _template(algo: ModuleType, acfg: Any, obs_dim: int, act_dim: int, n: int) -> Any:
-    zeros = np.zeros(obs_dim, np.float32)
-    keys = jax.vmap(jax.random.PRNGKey)(jnp.arange(n))
-    shapes = jax.eval_shape(jax.vmap(lambda k: algo.init(k, obs_dim, act_dim, acfg, zeros, zeros + 1, zeros,
-                                                         (zeros, zeros))), keys)
-    return jax.tree_util.tree_map(lambda s: np.zeros(s.shape, s.dtype), shapes), keys
-
-
-def load_run(run_dir: str | Path) -> TrainedRun:
-    """A run from its config.json and agent files alone (the git-ignored training state is not read)."""
-    run_dir = Path(run_dir)
-    config, algo, acfg = read_run_config(run_dir)
-    t = config["train"]
-    seeds = list(range(t["seed"], t["seed"] + t["seeds"]))
-    template, _ = _template(algo, acfg, config["obs_dim"], config["act_dim"], len(seeds))
-    per_seed, has_critic = [], True
-    for k, seed in enumerate(seeds):
-        w = read_agent(run_dir, seed, config, acfg.normalize_states)
-        path = agent_path(run_dir, seed) if agent_path(run_dir, seed).exists() else legacy_actor_path(run_dir, seed)
-        base = slice_seed(template, k)
-        _check_shapes(path, "actor", w.actor, base.actor)
-        critic = base.critic
-        if w.critic is None:
-            has_critic = False
-        else:
-            _check_shapes(path, "critic", w.critic, base.critic)
-            critic = w.critic
-        per_seed.append(base.replace(actor=w.actor, critic=critic, obs_mean=w.obs_mean, obs_std=w.obs_std))
-    states = jax.tree_util.tree_map(lambda *xs: np.stack(xs), *per_seed)
-    metrics = _read_metrics(run_dir / "metrics.jsonl")
-    step = max((int(r["step"]) for r in metrics), default=int(t["steps"]))
-    return TrainedRun(run_dir, config, algo, acfg, states, step, has_critic)
-
-
-def _check_shapes(path: Path, name: str, got: Any, want: Any) -> None:
-    g, w = ({"/".join(k): np.shape(v) for k, v in flatten_dict(t).items()} for t in (got, want))
-    if g != w:
-        bad = sorted(set(g) ^ set(w)) or [k for k in w if g[k] != w[k]]
-        raise ValueError(f"{path}: field {name}/{bad[0]} does not match the network config.json describes "
-                         f"(shape {g.get(bad[0])}, expected {w.get(bad[0])})")
-
-
-def load_checkpoint(run_dir: str | Path) -> tuple[Any, jax.Array, int]:
-    """The full training state of a run (states, sampling keys, step) from checkpoint/, for resuming."""
-    run_dir = Path(run_dir)
-    config, algo, acfg = read_run_config(run_dir)
-    ckpt = run_dir / "checkpoint" / STATE_FILE
-    if not ckpt.exists():
-        raise FileNotFoundError(f"{ckpt}: no training state (only a run that has not been cleaned has one)")
-    template, keys = _template(algo, acfg, config["obs_dim"], config["act_dim"], config["train"]["seeds"])
-    states, keys, step = load_state(ckpt, (template, keys, np.int64(0)))
-    return states, keys, int(step)
-
-
-def evaluate_run(run_dir: str | Path, episodes: int = 10, seed: int = 12345) -> dict[str, Any]:
-    """Re-evaluate every seed of a run (``raorl eval``)."""
-    run = load_run(run_dir)
-    c = run.config
-    means, stds = evaluate_states(run.config["train"]["algo"], run.acfg, run.states, len(run.seeds), c["env_id"], episodes,
-                                  seed=seed, ref=(c["ref_min_score"], c["ref_max_score"]))
-    return {"run_dir": str(run_dir), "step": run.step, "seeds": run.seeds, "episodes": episodes,
-            "score_mean": means.tolist(), "score_std": stds.tolist(),
-            "mean_over_seeds": float(means.mean()), "std_over_seeds": float(means.std())}
-
-

@@ -330,7 +330,8 @@ def test_data_level_is_the_success_rate_for_antmaze_and_the_normalised_return_ot
 
 @pytest.mark.parametrize(("algo", "scale", "bias"), [("rebrac", 100.0, 0.0), ("iql", 1.0, -1.0), ("td3bc", 1.0, -1.0)])
 def test_reward_conventions_from_configs_in_the_run_record(write_d4rl, algo: str, scale: float, bias: float) -> None:
-    from raorl.train import TrainConfig, algo_config, prepare_arrays, run_record
+    from raorl.runs.record import run_record
+    from raorl.train import TrainConfig, algo_config, prepare_arrays
 
     path = write_d4rl("antmaze-umaze-v2.hdf5", **antmaze_arrays())
     ds = load(path)

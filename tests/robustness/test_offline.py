@@ -15,7 +15,7 @@ import pytest
 from raorl import stats
 from raorl.robustness.agents import Agent
 from raorl.robustness.offline import OFFLINE_FILE, offline_scores, sample_states
-from raorl.run_files import agent_files, load_agent, save_agent
+from raorl.runs.files import agent_files, load_agent, save_agent
 
 STATES = np.array([[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]], np.float32)
 

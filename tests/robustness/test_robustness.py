@@ -469,7 +469,8 @@ def test_a_grid_with_a_repeated_value_is_refused(grid: dict) -> None:
 def test_a_rorl_run_is_attacked_like_the_others(hopper_hdf5: Path, tmp_path: Path) -> None:
     from raorl.algos import sac_n
     from raorl.data import load as load_dataset
-    from raorl.train import TrainConfig, load_run, train
+    from raorl.runs.load import load_run
+    from raorl.train import TrainConfig, train
 
     run = train(TrainConfig(dataset=str(hopper_hdf5), algo="rorl", out=tmp_path / "run", steps=4, eval_every=4,
                             eval_episodes=1, batch_size=16, set=("hidden_dims=[16,16]", "num_critics=3",

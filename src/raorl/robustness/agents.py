@@ -15,7 +15,7 @@ from raorl.checkpoint import params_digest
 
 @dataclass(frozen=True, eq=False)
 class Agent:
-    """One trained seed of one run, as the robustness evaluation sees it (``raorl.train.load_run``)."""
+    """One trained seed of one run, as the robustness evaluation sees it (``raorl.runs.load.load_run``)."""
 
     name: str
     """Name of the run, used as the line label in plots."""
@@ -53,7 +53,7 @@ def load_agents(run_dir: str | Path) -> list[Agent]:
     The attack ball is scaled by the training dataset's raw state std, which ``raorl train``
     records in the run's config.json.
     """
-    from raorl.train import load_run
+    from raorl.runs.load import load_run
 
     run = load_run(run_dir)
     config = run.config

@@ -51,7 +51,7 @@ def run_offline_cli(args: OfflineRobustnessArgs) -> Iterator[str]:
     import dataclasses
 
     from raorl.data import load
-    from raorl.train import read_run_config
+    from raorl.runs.load import read_run_config
 
     sampled: dict[str, np.ndarray] = {}  # runs of one dataset (a sweep's seeds) share its load and its sample
     for run_dir in args.runs:

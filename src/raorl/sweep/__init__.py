@@ -34,10 +34,10 @@ trials), :mod:`~raorl.sweep.status` (a trial's directory),
 (running them all), :mod:`~raorl.sweep.cli` (``raorl sweep``).
 """
 
+from raorl.machine import SINGLE_THREAD_XLA_FLAGS
+from raorl.runs.lock import LOCK_FILE, RunBusy, lock_holder, run_lock
 from raorl.sweep.cli import SweepArgs, run_sweep_cli
 from raorl.sweep.grid import Trial, expand_grid, seed_groups, seed_range, select_trials, variant_tag
-from raorl.run_lock import LOCK_FILE, RunBusy, lock_holder, run_lock
-from raorl.machine import SINGLE_THREAD_XLA_FLAGS
 from raorl.sweep.ray_backend import PASSED_ENV_VARS
 from raorl.sweep.run import SweepResult, run_sweep
 from raorl.sweep.spec import (

@@ -9,10 +9,10 @@ from pathlib import Path
 from typing import Literal
 
 from raorl.checkpoint import atomic_write_bytes
+from raorl.runs.lock import RunBusy
 from raorl.sweep.grid import expand_grid, select_trials
 from raorl.sweep.ray_backend import run_on_ray
 from raorl.sweep.spec import SPEC_FILE, SweepSpec, spec_record
-from raorl.run_lock import RunBusy
 from raorl.sweep.status import ERROR_FILE, TrialStatus, format_status, sweep_status, trial_dir
 from raorl.sweep.trial import Log, first_line, run_trial
 

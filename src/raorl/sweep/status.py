@@ -10,7 +10,7 @@ from typing import Any, Literal
 
 from raorl.checkpoint import atomic_write_bytes
 from raorl.jsonl import read_rows
-from raorl.run_lock import lock_holder
+from raorl.runs.lock import lock_holder
 from raorl.sweep.grid import Trial
 
 DONE_FILE = "DONE"

@@ -13,11 +13,14 @@ from pathlib import Path
 from typing import Any
 
 from raorl.checkpoint import atomic_write_bytes
+from raorl.runs.evaluate import evaluate_run
+from raorl.runs.load import STATE_FILE
+from raorl.runs.lock import run_lock
+from raorl.runs.record import train_record
 from raorl.sweep.grid import Trial
-from raorl.run_lock import run_lock
 from raorl.sweep.spec import RobustnessSpec
 from raorl.sweep.status import DIVERGED_FILE, DONE_FILE, ERROR_FILE, read_done, trial_dir, write_done
-from raorl.train import STATE_FILE, TrainingDiverged, evaluate_run, train, train_record
+from raorl.train import TrainingDiverged, train
 
 Log = Callable[[str], None]
 
@@ -27,7 +30,7 @@ def run_trial(trial: Trial, out_dir: str | Path, log: Log = print, until: int | 
 
     A trial whose DONE marker exists is not retrained; its marker must record the same train
     config (a changed spec with an old output directory is an error, not a silent mix). The trial's
-    lock is held meanwhile; :class:`raorl.run_lock.RunBusy` if another live process holds it. ``until`` stops
+    lock is held meanwhile; :class:`raorl.runs.lock.RunBusy` if another live process holds it. ``until`` stops
     training at that many updates (:func:`raorl.train.train`), resumable: no DONE then, and None is returned.
     """
     run_dir = trial_dir(out_dir, trial.name)
@@ -37,7 +40,7 @@ def run_trial(trial: Trial, out_dir: str | Path, log: Log = print, until: int | 
 
 def final_seed(first_seed: int) -> int:
     """The reset seed of the first episode of a trial's final evaluation (episode ``i`` gets this + i): apart from
-    every training evaluation's (:func:`raorl.train.eval_seed`, first_seed * 1,000,003 + step)."""
+    every training evaluation's (:func:`raorl.runs.evaluate.eval_seed`, first_seed * 1,000,003 + step)."""
     return 2_000_000_000 + 10_000 * first_seed
 
 

@@ -19,7 +19,7 @@ never write one run directory at once."""
 
 
 PROBE_GRACE_S = 0.5
-"""How long :func:`trial_lock` keeps trying before it calls a trial busy: :func:`lock_holder` (``raorl sweep
+"""How long :func:`run_lock` keeps trying before it calls a trial busy: :func:`lock_holder` (``raorl sweep
 --status``) takes the flock for a moment to probe it, and a run starting in that moment must not fail."""
 
 

@@ -3,7 +3,7 @@
 Earlier runs committed ``actor_seed<k>.safetensors`` (float32 actor parameters only) and a
 config.json without the observation mean, and evaluation needed the git-ignored training state.
 An upgraded run's config.json gains the observation mean (and loses the machine path of its output
-directory); then :func:`raorl.run_files.read_agent` reads it without the training state. Where
+directory); then :func:`raorl.runs.files.read_agent` reads it without the training state. Where
 that state is still on disk, agent files are written from it (with the critic unless
 ``critic=False``) and the old actor files are removed; otherwise the old actor files are kept as
 they are (no new weight files in the repository's history), so such runs can be evaluated,
@@ -15,7 +15,7 @@ is a rebuild that differs slightly from the training data, re-evaluation differs
 CORL's ReBRAC does not normalise, and its runs re-evaluate exactly.
 
 Runs written before config.json recorded the training data's size and own level (``data``, see
-:func:`raorl.train.data_record`) gain it from the same dataset, so that the report can say where a
+:func:`raorl.runs.record.data_record`) gain it from the same dataset, so that the report can say where a
 base algorithm ended below its data. What was done is recorded in config.json under ``upgraded``.
 """
 
@@ -29,7 +29,10 @@ import numpy as np
 
 from raorl.checkpoint import atomic_write_bytes
 from raorl.commands.train import WeightsDtype
-from raorl.run_files import legacy_actor_path
+from raorl.data import load
+from raorl.runs.files import legacy_actor_path, save_agents
+from raorl.runs.load import STATE_FILE, load_checkpoint, read_run_config
+from raorl.runs.record import data_record
 
 MAX_STD_MISMATCH = 0.1
 """Largest relative difference of the state std between the dataset on disk and the run's record that
@@ -54,8 +57,6 @@ def find_old_runs(paths: tuple[Path, ...]) -> list[Path]:
 def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = True) -> str:
     """Complete one run's config.json (observation mean, data record), and for the earlier layout write agent
     files where the training state allows; returns what was done."""
-    from raorl.train import read_run_config
-
     config, _, _ = read_run_config(run_dir)
     if {"obs_mean", "data"} <= config.keys():
         return f"{run_dir}: nothing to upgrade"  # no dataset load for a run in the current layout
@@ -87,8 +88,6 @@ def upgrade_run(run_dir: Path, dtype: WeightsDtype = "float32", critic: bool = T
 
 def _agent_files(run_dir: Path, config: dict, dtype: WeightsDtype, critic: bool) -> tuple[str, bool]:
     """Agent files of an earlier-layout run from its training state, if still on disk: (what was done, from the state)."""
-    from raorl.train import STATE_FILE, load_checkpoint, save_agents
-
     t = config["train"]
     seeds = list(range(t["seed"], t["seed"] + t["seeds"]))
     if (run_dir / "checkpoint" / STATE_FILE).exists():
@@ -120,8 +119,5 @@ def _dataset_facts(config: dict, run_dir: Path) -> tuple[np.ndarray, dict, float
 def _dataset_summary(name: str) -> tuple[np.ndarray, np.ndarray, dict]:
     """(obs_mean, obs_std, config.json's data record) of a dataset, loaded once per upgrade process (the seeds
     and methods of a sweep share it)."""
-    from raorl.data import load
-    from raorl.train import data_record
-
     ds = load(name)
     return ds.stats.obs_mean.astype(np.float32), ds.stats.obs_std.astype(np.float32), data_record(ds)

@@ -1,4 +1,4 @@
-"""The committed weights of a run: one ``agent_seed<k>.safetensors`` per seed.
+"""A run directory's agent files: one ``agent_seed<k>.safetensors`` per seed, the committed weights of a run.
 
 A run directory is self-contained: ``config.json`` holds the resolved algorithm config and the
 dataset statistics, and each agent file holds what evaluation, export and the observation attacks
@@ -11,6 +11,9 @@ Weights are stored in float16 by default (half the size of float32). Every evalu
 training scores the weights *as stored* (:func:`as_stored`), so re-evaluating the committed file
 with the same evaluation seed reproduces the logged score exactly; the optimisation itself runs
 and resumes in float32. The observation transform is always float32.
+
+Training holds every seed of a run in one state with a leading seed axis (:func:`slice_seed` takes one);
+:func:`save_agents` splits it into the agent files.
 """
 
 from __future__ import annotations
@@ -30,6 +33,11 @@ from raorl.commands.train import WeightsDtype
 
 FORMAT = "raorl-agent-1"
 """Written into every agent file's metadata; readers reject other formats by name."""
+
+
+def slice_seed(tree: Any, k: int) -> Any:
+    """Seed ``k``'s part of a tree whose leaves carry every seed on their leading axis."""
+    return jax.tree_util.tree_map(lambda x: x[k], tree)
 
 
 def agent_path(run_dir: str | Path, seed: int | str) -> Path:
@@ -81,6 +89,12 @@ def as_stored(params: Any, dtype: WeightsDtype) -> Any:
     return jax.tree_util.tree_map(lambda x: x.astype(dtype).astype(np.float32), params)
 
 
+def stored_actors(states: Any, dtype: WeightsDtype) -> Any:
+    """The states with the actor rounded as the agent files store it; evaluation reads nothing else of the state,
+    so the critic is left alone."""
+    return states.replace(actor=as_stored(states.actor, dtype))
+
+
 @dataclass(frozen=True)
 class AgentWeights:
     """One seed's committed networks (nested flax variable dicts of numpy arrays)."""
@@ -125,3 +139,12 @@ def load_agent(path: str | Path) -> AgentWeights:
         raise ValueError(f"{path}: field 'actor' is missing")
     return AgentWeights(actor=nested["actor"], critic=nested.get("critic"), obs_mean=flat["obs/mean"],
                         obs_std=flat["obs/std"], dtype=meta.get("dtype", "float32"))
+
+
+def save_agents(run_dir: Path, states: Any, first_seed: int, dtype: WeightsDtype, save_critic: bool) -> None:
+    """One agent file per seed of ``states`` (leading seed axis): actor, critic (if ``save_critic``), obs transform."""
+    for k in range(jax.tree_util.tree_leaves(states.actor)[0].shape[0]):
+        s = slice_seed(states, k)
+        save_agent(agent_path(run_dir, first_seed + k), AgentWeights(
+            actor=s.actor, critic=s.critic if save_critic else None, obs_mean=np.asarray(s.obs_mean),
+            obs_std=np.asarray(s.obs_std), dtype=dtype))

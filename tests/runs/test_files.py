@@ -13,8 +13,11 @@ import pytest
 from raorl import algos
 from raorl.export import NumpyActor, export_run
 from raorl.robustness import evaluate_robustness, load_agents
-from raorl.run_files import AgentWeights, agent_files, agent_path, as_stored, legacy_actor_path, load_agent, save_agent
-from raorl.train import TrainConfig, eval_seed, evaluate_run, load_run, train
+from raorl.runs.evaluate import eval_seed, evaluate_run
+from raorl.runs.files import AgentWeights, agent_files, agent_path, as_stored, legacy_actor_path, load_agent, save_agent
+from raorl.runs.load import load_checkpoint, load_run
+from raorl.runs.upgrade import upgrade_run
+from raorl.train import TrainConfig, train
 
 TINY = ("hidden_dims=[32,32]",)
 
@@ -139,7 +142,7 @@ def test_config_json_has_no_machine_path(trained: Path) -> None:
 def old_layout(run_dir: Path, dest: Path, keep_state: bool) -> Path:
     """A copy of ``run_dir`` as raorl wrote runs before agent files: float32 actor files, no obs_mean, a machine path."""
     from raorl.checkpoint import save_params
-    from raorl.train import load_checkpoint, slice_seed
+    from raorl.runs.files import slice_seed
 
     shutil.copytree(run_dir, dest, ignore=None if keep_state else shutil.ignore_patterns("state.msgpack"))
     states = load_checkpoint(run_dir)[0]
@@ -201,8 +204,6 @@ def test_upgrade_adds_the_data_record_and_leaves_the_rest_alone(trained: Path, t
 ])
 def test_upgrade_says_when_the_dataset_on_disk_is_a_rebuild(trained: Path, tmp_path: Path, scale: float,
                                                               expected: str) -> None:
-    from raorl.run_upgrade import upgrade_run
-
     run = committed_copy(trained, tmp_path / "run")
     cfg = json.loads((run / "config.json").read_text())
     del cfg["data"]
@@ -217,8 +218,6 @@ def test_upgrade_says_when_the_dataset_on_disk_is_a_rebuild(trained: Path, tmp_p
 
 
 def test_upgrade_of_a_complete_run_changes_nothing_and_loads_no_dataset(trained: Path, tmp_path: Path) -> None:
-    from raorl.run_upgrade import upgrade_run
-
     run = committed_copy(trained, tmp_path / "run")
     cfg = json.loads((run / "config.json").read_text())
     cfg["dataset"] = str(tmp_path / "gone.hdf5")  # would fail to load if upgrade looked at it
