@@ -186,6 +186,8 @@ def fill(words: list[str], where: str) -> list[str]:
 
 
 def _command_words(argv: list[str]) -> list[str]:
+    if argv and argv[0].startswith("-"):  # `raorl --help`: an option of raorl itself, parsed as such
+        return []
     groups = {name.split()[0] for name in COMMANDS if " " in name}
     return argv[:2] if argv and argv[0] in groups else argv[:1]
 
