@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from typing import Any
+
 import gymnasium as gym
 import gymnasium_robotics
 import numpy as np
@@ -68,19 +71,27 @@ def test_hammer_hand_term_has_d4rls_sign() -> None:
         assert ours == pytest.approx(theirs - 0.2 * np.linalg.norm(palm - hammer), abs=1e-9)
 
 
-def test_pen_ends_when_dropped_and_after_100_steps() -> None:
+def random_pen_steps(episodes: int, scale: float, seed: int) -> Iterator[tuple[Any, int, np.ndarray, bool, bool, dict]]:
+    """(env, step, observation, terminated, truncated, info) of every step of ``episodes`` pen episodes under
+    uniform random actions in [-scale, scale]."""
     env = gym.make(adroit_env_id("pen"))
-    rng = np.random.default_rng(0)
-    ends = []
-    for seed in range(3):
-        env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    for episode in range(episodes):
+        env.reset(seed=episode)
         for step in range(1, 101):
-            _, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 24))
-            if terminated:
-                assert env.unwrapped.data.xpos[env.unwrapped.obj_body_id][2] < 0.075
+            obs, _, terminated, truncated, info = env.step(rng.uniform(-scale, scale, 24))
+            yield env, step, obs, terminated, truncated, info
             if terminated or truncated:
-                ends.append((step, terminated))
                 break
+
+
+def test_pen_ends_when_dropped_and_after_100_steps() -> None:
+    ends = []
+    for env, step, _, terminated, truncated, _ in random_pen_steps(3, 1.0, seed=0):
+        if terminated:
+            assert env.unwrapped.data.xpos[env.unwrapped.obj_body_id][2] < 0.075
+        if terminated or truncated:
+            ends.append((step, terminated))
     assert all(step <= 100 for step, _ in ends) and any(terminated for _, terminated in ends)
 
 
@@ -92,16 +103,7 @@ def test_goal_reached_is_d4rls_success_rule() -> None:
 
 
 def test_pen_goal_achieved_from_the_observation_is_the_tasks_success() -> None:
-    env = gym.make(adroit_env_id("pen"))
-    rng = np.random.default_rng(1)
-    seen = []
-    for seed in range(4):
-        env.reset(seed=seed)
-        for _ in range(100):
-            obs, _, terminated, truncated, info = env.step(rng.uniform(-0.3, 0.3, 24))
-            seen.append((bool(pen_goal_achieved(obs)), bool(info["success"])))
-            if terminated or truncated:
-                break
+    seen = [(bool(pen_goal_achieved(obs)), bool(info["success"])) for _, _, obs, _, _, info in random_pen_steps(4, 0.3, 1)]
     assert all(ours == theirs for ours, theirs in seen) and len(seen) > 50
     assert pen_goal_achieved(np.concatenate([np.zeros(33), [0, 0, 1], [0, 0, 1], [0.01, 0, 0], np.zeros(3)])) \
         and not pen_goal_achieved(np.concatenate([np.zeros(33), [0, 0, 1], [0, 0, 1], [0.1, 0, 0], np.zeros(3)]))
