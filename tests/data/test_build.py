@@ -296,7 +296,8 @@ def test_list_datasets(built: dict[str, Path], isolated_roots: Path, minari_data
 def test_datasets_doc(built: dict[str, Path], tmp_path: Path) -> None:
     path = write_datasets_doc(tmp_path / "docs" / "datasets.md", root=built["a"])
     text = path.read_text()
-    rows = [line for line in text.splitlines() if line.startswith("| `raorl/") and "/antmaze/" not in line]
+    rows = [line for line in text.splitlines() if line.startswith("| `raorl/") and "/antmaze/" not in line
+            and "/pen/" not in line]
     assert len(rows) == 15
     ours = next(r for r in rows if r.startswith(f"| `{RANDOM_ID}`")).split(" | ")
     summary = json.loads((built["a"] / RANDOM_ID / "data" / "metadata.json").read_text())["raorl"]["summary"]
@@ -308,7 +309,7 @@ def test_datasets_doc(built: dict[str, Path], tmp_path: Path) -> None:
     assert "TFDS" in text and "v5" in text and "our own SAC" in text
     assert "- hopper (random): seed 0, checkpoints up to step 0 (SAC training not finished" in text
     small = write_datasets_doc(tmp_path / "small.md", small=True, root=built["a"]).read_text()
-    assert small.count("not built") == 15 + 6 and "raorl/hopper/medium-small-v0" in small
+    assert small.count("not built") == 15 + 6 + 2 and "raorl/hopper/medium-small-v0" in small
 
 
 def test_load_notes_a_dataset_older_than_the_shipped_checkpoints(built: dict[str, Path], monkeypatch: pytest.MonkeyPatch,

@@ -26,6 +26,8 @@ REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path(
             Path("results/radius_study"), Path("results/rorl_cpu"))
 """Every sweep whose committed report must regenerate unchanged; for a sweep still landing the report lists the
 missing trials, and is regenerated with the trials it commits."""
+PILOTS = ((Path("results/antmaze_pilot"), (200_000, 300_000, 400_000)),)
+"""Budget pilots whose committed report (with its ``--budgets`` section) must regenerate unchanged."""
 
 
 def copy_results(results: Path, tree: Path) -> None:
@@ -75,5 +77,16 @@ def test_advice_block_is_regenerated_unchanged(results: Path, doc: Path, block: 
 def test_committed_report_is_regenerated_unchanged(results: Path, tmp_path: Path) -> None:
     copy_results(results, tmp_path)
     report_in(tmp_path, results)
+    path = results / "report" / "report.md"
+    assert (tmp_path / path).read_text() == (ROOT / path).read_text()
+
+
+@pytest.mark.parametrize(("results", "budgets"), PILOTS, ids=str)
+def test_committed_pilot_report_is_regenerated_unchanged(results: Path, budgets: tuple[int, ...],
+                                                         tmp_path: Path) -> None:
+    copy_results(results, tmp_path)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(tmp_path)
+        make_report(results, budgets=budgets)
     path = results / "report" / "report.md"
     assert (tmp_path / path).read_text() == (ROOT / path).read_text()
