@@ -44,3 +44,7 @@ def test_a_seed_not_started_or_not_far_enough_keeps_the_budget_pending() -> None
     (short,) = read_budgets([run(0, [50] * 8), run(1, [0, 0, 0])], levels, BUDGETS, seeds=2)
     assert short.state == "pending"
     assert read_budgets([run(0, [50] * 8)], levels, ()) == [] and budget_section([one], ()) == []
+    # medium-play's reading at 200k: one seed below the data, so 200k is ruled out and 300k is pending
+    (later,) = read_budgets([run(0, [0, 2, 2, 2]), run(1, [0, 18, 4, 4])], levels, BUDGETS, seeds=2)
+    assert later.state == "pending"
+    assert "pending: not 200 (a seed at or below the data there)" in "\n".join(budget_section([later], BUDGETS))
