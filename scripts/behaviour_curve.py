@@ -32,8 +32,9 @@ def main() -> None:
     best = max(rows, key=lambda c: c["return_mean"])
     goal = all("goal_reached" in c for c in rows)
     episodes = manifest["config"]["eval_episodes"]
+    shown = path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path
     print(f"{family}: {len(rows)} checkpoints to step {rows[-1]['step']:,} of {manifest['config']['total_steps']:,} "
-          f"({path}); each evaluated on {episodes} episodes of the stochastic actor; best step {best['step']:,}.\n")
+          f"({shown}); each evaluated on {episodes} episodes of the stochastic actor; best step {best['step']:,}.\n")
     print("| environment steps | return | normalised" + (" | goal reached |" if goal else " |"))
     print("|---:|---:|---:|" + ("---:|" if goal else ""))
     for i, c in enumerate(rows):
