@@ -30,13 +30,14 @@ PILOTS = ((Path("results/antmaze_pilot"), (200_000, 300_000, 400_000)),)
 """Budget pilots whose committed report (with its ``--budgets`` section) must regenerate unchanged."""
 
 
-def copy_results(results: Path, tree: Path) -> None:
+def copy_results(results: Path, tree: Path, partial: bool = False) -> None:
     """A copy of what the report reads (configs, metrics, DONE markers, robustness results, the sweep spec; not
-    the weights)."""
+    the weights); ``partial``: with the checkpoints' step markers, which say where an unfinished trial stands."""
     if not (ROOT / results / "sweep.json").exists():
         pytest.skip("not a checkout of the repository (no committed results)")
-    shutil.copytree(ROOT / results, tree / results, ignore=shutil.ignore_patterns(
-        "*.safetensors", "checkpoint", "tb", "report", "diagnostics"))
+    left_out = ("*.safetensors", "state.msgpack", "tb", "report", "diagnostics") if partial else (
+        "*.safetensors", "checkpoint", "tb", "report", "diagnostics")
+    shutil.copytree(ROOT / results, tree / results, ignore=shutil.ignore_patterns(*left_out))
 
 
 def report_in(tree: Path, results: Path, readme: Path | None = None, block: str | None = None) -> None:
@@ -84,7 +85,7 @@ def test_committed_report_is_regenerated_unchanged(results: Path, tmp_path: Path
 @pytest.mark.parametrize(("results", "budgets"), PILOTS, ids=str)
 def test_committed_pilot_report_is_regenerated_unchanged(results: Path, budgets: tuple[int, ...],
                                                          tmp_path: Path) -> None:
-    copy_results(results, tmp_path)
+    copy_results(results, tmp_path, partial=True)
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(tmp_path)
         make_report(results, budgets=budgets)
