@@ -24,6 +24,8 @@ def main() -> None:
     parser.add_argument("task", help="behaviour task family (hopper, antmaze, pen, ...)")
     parser.add_argument("--plot", type=Path, help="also draw the curve into this PNG")
     parser.add_argument("--every", type=int, default=1, help="print every k-th checkpoint (the best always)")
+    parser.add_argument("--recheck", type=int, nargs="*", default=(), help="also evaluate these checkpoint steps again")
+    parser.add_argument("--episodes", type=int, default=100, help="episodes of each --recheck evaluation")
     args = parser.parse_args()
     family = task_info(args.task).family
     path = default_asset_dir(family) / "manifest.json"
@@ -45,6 +47,8 @@ def main() -> None:
             cells.append(f"{100 * c['goal_reached']:.0f}%")
         mark = " (best)" if c is best else ""
         print("| " + " | ".join(cells) + mark + " |")
+    if args.recheck:
+        recheck(family, manifest, rows, args.recheck, args.episodes)
     if args.plot is not None:
         fig = Figure(figsize=(6, 3.6), layout="constrained")
         ax = fig.subplots()
@@ -63,6 +67,26 @@ def main() -> None:
         ax.legend(fontsize=8, loc="upper left")
         args.plot.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(args.plot, dpi=110)
+
+
+def recheck(family: str, manifest: dict, rows: list[dict], steps: list[int], episodes: int) -> None:
+    """Each chosen checkpoint evaluated again on ``episodes`` episodes of the stochastic actor (reset seeds
+    5,000,000 + step + i, apart from training's): a 20-episode reading moves by +-10 points."""
+    from raorl.checkpoint import load_params
+    from raorl.data.behaviour import SACConfig, evaluate_actor
+    from raorl.evaluation import normalized_score
+
+    info = task_info(family)
+    print(f"\n| checkpoint step | normalised ({episodes} episodes) | goal reached |\n|---:|---:|---:|")
+    for step in steps:
+        c = next((c for c in rows if c["step"] == step), None)
+        if c is None:
+            raise SystemExit(f"{family}: no checkpoint at step {step}")
+        params = load_params(default_asset_dir(family) / c["file"])
+        cfg = SACConfig(task=family, hidden_dims=tuple(manifest["config"]["hidden_dims"]))
+        ev = evaluate_actor(info.env_id, params, manifest["act_dim"], cfg, episodes, seed=5_000_000 + step)
+        goal = f"{100 * ev['goal_reached']:.0f}%" if "goal_reached" in ev else "–"
+        print(f"| {step:,} | {float(normalized_score(ev['return_mean'], info.ref_min, info.ref_max)):.1f} | {goal} |")
 
 
 if __name__ == "__main__":
