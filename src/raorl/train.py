@@ -205,6 +205,14 @@ def default_run_dir(cfg: TrainConfig) -> Path:
     return Path("runs") / f"{name}-{tag}-{time.strftime('%Y%m%d-%H%M%S')}"
 
 
+def check_until(until: int | None, eval_every: int) -> None:
+    """Refuse a stop (``train``'s ``until``) that is not a positive multiple of ``eval_every``: only there are the
+    chunks those of an uninterrupted run."""
+    if until is not None and (until < 1 or until % eval_every):
+        raise ValueError(f"until={until}: give a positive multiple of eval_every ({eval_every}), so that the "
+                         "chunks are those of an uninterrupted run")
+
+
 def train(cfg: TrainConfig, log: Any = print, progress: bool = True, hold_lock: bool = True,
           until: int | None = None) -> TrainResult:
     """Run (or resume) training; see the module docstring for the structure.
@@ -217,9 +225,7 @@ def train(cfg: TrainConfig, log: Any = print, progress: bool = True, hold_lock: 
     """
     if cfg.resume and not cfg.out:
         raise ValueError("--resume: give the run directory to continue with --out")
-    if until is not None and (until < 1 or until % cfg.eval_every):
-        raise ValueError(f"until={until}: give a positive multiple of eval_every ({cfg.eval_every}), so that the "
-                         "chunks are those of an uninterrupted run")
+    check_until(until, cfg.eval_every)
     run_dir = Path(cfg.out) if cfg.out else default_run_dir(cfg)
     if not hold_lock:
         return _train_locked(cfg, run_dir, log, progress, until)

@@ -42,6 +42,7 @@ from raorl.commands.behaviour import SACConfig
 from raorl.data.registry import BEHAVIOUR_TASKS, REF_SCORES
 from raorl.data.spec import family_of
 from raorl.env_ids import adroit_task
+from raorl.envs.adroit import GOAL_STEPS, goal_reached
 from raorl.evaluation import make_env, normalized_score, run_episodes
 from raorl.networks import CriticEnsemble, TanhGaussianActor, tanh_gaussian_sample
 
@@ -287,8 +288,6 @@ def default_asset_dir(task_family: str) -> Path:
 def evaluate_actor(env_id: str, params: Any, act_dim: int, cfg: SACConfig, episodes: int, seed: int) -> dict[str, float]:
     """Mean and std of the stochastic actor's return; on a hand task also its goal-reached rate
     (``goal_reached``, the fraction of episodes that reach the goal by D4RL's rule, raorl.envs.adroit.goal_reached)."""
-    from raorl.envs.adroit import GOAL_STEPS, goal_reached
-
     policy = ActorPolicy(params, act_dim, cfg.hidden_dims, seed=seed)
     success_steps = np.zeros(episodes, np.int64)
 

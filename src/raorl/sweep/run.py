@@ -15,6 +15,7 @@ from raorl.sweep.ray_backend import run_on_ray
 from raorl.sweep.spec import SPEC_FILE, SweepSpec, spec_record
 from raorl.sweep.status import ERROR_FILE, TrialStatus, format_status, sweep_status, trial_dir
 from raorl.sweep.trial import Log, first_line, run_trial
+from raorl.train import check_until
 
 
 @dataclass
@@ -51,10 +52,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, address: str | None = None, 
     """
     out_dir = Path(out_dir).resolve()
     trials = expand_grid(spec)
-    uneven = [t.name for t in trials if until is not None and (until < 1 or until % t.train.eval_every)]
-    if uneven:
-        raise ValueError(f"until={until}: give a positive multiple of eval_every ({uneven[0]} evaluates every "
-                         f"{next(t for t in trials if t.name == uneven[0]).train.eval_every} updates)")
+    for trial in trials:  # before any trial starts: a trial's own refusal would only be logged as its failure
+        check_until(until, trial.train.eval_every)
     out_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(out_dir / SPEC_FILE, (json.dumps(spec_record(spec), indent=1) + "\n").encode())
     before = sweep_status(trials, out_dir)

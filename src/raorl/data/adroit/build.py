@@ -37,7 +37,7 @@ from raorl.data.build.rollout import Episode, rollout
 from raorl.data.minari_io import minari_root
 from raorl.data.registry import ADROIT_ID_PATTERN, REF_SCORES, adroit_env_id
 from raorl.data.spec import parse_local_id
-from raorl.envs.adroit import goal_reached, pen_goal_achieved
+from raorl.envs.adroit import EPISODE_STEPS, goal_reached, pen_goal_achieved
 from raorl.evaluation import normalized_score
 from raorl.networks import TanhGaussianActor, tanh_gaussian_log_prob
 
@@ -120,7 +120,7 @@ def goal_rate(episodes: list[Episode]) -> float:
 
 def describe(episodes: list[Episode]) -> dict[str, float]:
     """Normalised mean return and goal-reached rate of complete episodes (a cut last one is left out)."""
-    whole = [ep for ep in episodes if ep.terminated or len(ep) == 100] or episodes
+    whole = [ep for ep in episodes if ep.terminated or len(ep) == EPISODE_STEPS["pen"]] or episodes
     returns = np.array([float(ep.rewards.sum()) for ep in whole])
     return {"episodes": len(whole), "normalized_mean": float(normalized_score(returns, *REF_SCORES["pen"]).mean()),
             "goal_reached": goal_rate(whole)}
@@ -190,7 +190,7 @@ def build_pen_dataset(dataset_id: str, seed: int = 0, root: Path | None = None, 
 def _demonstrations(env_id: str, params: Any, manifest: BehaviourManifest, seed: int) -> list[Episode]:
     """:data:`DEMONSTRATIONS` whole episodes of the noisy expert (a budget of that many full-length episodes, cut
     to the first ones that fit whole)."""
-    pool = rollout(env_id, params, manifest.act_dim, manifest.hidden_dims, DEMONSTRATIONS * 100, seed,
+    pool = rollout(env_id, params, manifest.act_dim, manifest.hidden_dims, DEMONSTRATIONS * EPISODE_STEPS["pen"], seed,
                    "demonstrations", action_noise=DEMONSTRATION_NOISE)
-    whole = [ep for ep in pool if not (ep.truncated and len(ep) < 100)]
+    whole = [ep for ep in pool if not (ep.truncated and len(ep) < EPISODE_STEPS["pen"])]
     return whole[:DEMONSTRATIONS]
