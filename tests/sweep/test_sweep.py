@@ -32,6 +32,7 @@ from raorl.sweep import (
     run_sweep,
     run_sweep_cli,
     run_trial,
+    seed_groups,
     select_trials,
     spec_record,
     sweep_status,
@@ -140,6 +141,28 @@ def test_seeds_per_trial_splits_seeds(tmp_path: Path) -> None:
     trials = expand_grid(load_sweep_spec(path))
     assert [(t.name, t.train.seed, t.train.seeds) for t in trials] == [
         ("walker2d-medium-v0__td3bc__base__s5-6", 5, 2), ("walker2d-medium-v0__td3bc__base__s7", 7, 1)]
+
+
+def test_a_grid_raises_its_seeds_without_renaming_the_others(tmp_path: Path) -> None:
+    spec = load_sweep_spec(write_spec(tmp_path, """
+        name: more_seeds
+        steps: 10
+        seeds: 3
+        seeds_per_trial: 1
+        grids:
+          - datasets: [raorl/hopper/medium-v0]
+            algorithms: [rebrac]
+            adversary: [false]
+          - datasets: [raorl/walker2d/medium-v0]
+            algorithms: [rebrac]
+            adversary: [false]
+            seeds: 5
+    """))
+    names = [t.name for t in expand_grid(spec)]
+    assert names == [*(f"hopper-medium-v0__rebrac__base__s{s}" for s in range(3)),
+                     *(f"walker2d-medium-v0__rebrac__base__s{s}" for s in range(5))]
+    assert seed_groups(spec, spec.grids[1]) == [(s, 1) for s in range(5)]
+    assert seed_groups(spec) == [(0, 1), (1, 1), (2, 1)]
 
 
 def test_shipped_cpu_protocol() -> None:

@@ -1,4 +1,4 @@
-"""configs/sweeps/antmaze_cpu.yaml: loads, expands to its 18 trials, resolves CORL's AntMaze values, and gives
+"""configs/sweeps/antmaze_cpu.yaml: loads, expands to its 22 trials (umaze-diverse's ReBRAC and RAORL at 5 seeds), resolves CORL's AntMaze values, and gives
 the robustness evaluations to umaze's ReBRAC and RAORL trials only, without changing what they train."""
 
 from __future__ import annotations
@@ -12,7 +12,10 @@ def test_antmaze_cpu_spec() -> None:
     spec = load_sweep_spec("antmaze_cpu")
     assert (spec.train.steps, spec.train.seeds, spec.seeds_per_trial, spec.train.profile) == (200_000, 3, 1, "d4rl-1m")
     trials = {t.name: t for t in expand_grid(spec)}
-    assert len(trials) == 18  # 2 datasets x (RAORL, ReBRAC, IQL) x 3 seeds
+    assert len(trials) == 22  # 2 datasets x (RAORL, ReBRAC, IQL) x 3 seeds, and seeds 3-4 of umaze-diverse's ReBRACs
+    added = {n for n in trials if n.endswith(("__s3", "__s4"))}
+    assert added == {f"antmaze-umaze-diverse-v0__rebrac__{arm}__s{s}" for arm in ("raorl", "base") for s in (3, 4)}
+    assert trials["antmaze-umaze-diverse-v0__rebrac__base__s4"].train.steps == 200_000
     assert {parse(t.train.dataset).env_id for t in trials.values()} == {"raorl/antmaze-umaze-v2"}
     diverse = parse("raorl/antmaze/umaze-diverse-v0")
     raorl = algo_config(trials["antmaze-umaze-diverse-v0__rebrac__raorl__s2"].train, diverse)

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from raorl.data.spec import parse as parse_spec
-from raorl.sweep.spec import RobustnessSpec, SweepSpec
+from raorl.sweep.spec import GridSpec, RobustnessSpec, SweepSpec
 from raorl.commands.train import TrainConfig
 
 
@@ -45,9 +45,9 @@ def seed_range(first: int, n: int) -> str:
     return f"{first}" if n == 1 else f"{first}-{first + n - 1}"
 
 
-def seed_groups(spec: SweepSpec) -> list[tuple[int, int]]:
-    """(first seed, number of seeds) of each trial of one configuration."""
-    first, seeds = spec.train.seed, spec.train.seeds
+def seed_groups(spec: SweepSpec, grid: GridSpec | None = None) -> list[tuple[int, int]]:
+    """(first seed, number of seeds) of each trial of one configuration of ``grid`` (default: the spec's seeds)."""
+    first, seeds = spec.train.seed, (grid.seeds if grid is not None and grid.seeds else spec.train.seeds)
     per = spec.seeds_per_trial or seeds
     return [(s, min(per, first + seeds - s)) for s in range(first, first + seeds, per)]
 
@@ -65,7 +65,7 @@ def expand_grid(spec: SweepSpec) -> list[Trial]:
                     # the base algorithm has no eps or alpha: one trial, not one per (eps, alpha)
                     pairs = [(e, a) for e in grid.eps for a in grid.alpha] if adversary else [(None, None)]
                     for eps, alpha in pairs:
-                        for first, n in seed_groups(spec):
+                        for first, n in seed_groups(spec, grid):
                             seeds = f"s{seed_range(first, n)}"
                             unit = grid.eps_unit if adversary else None
                             parts = [parse_spec(dataset).slug, algo, variant_tag(adversary, eps, alpha, unit)]

@@ -66,6 +66,9 @@ class GridSpec:
     """This grid's budget in updates per seed; null = the spec's `steps`."""
     batch_size: AtLeastOne | None = None
     """This grid's minibatch size; null = the spec's `batch_size` (e.g. RORL's 256 beside ReBRAC's 1024)."""
+    seeds: AtLeastOne | None = None
+    """This grid's seeds per configuration, counted from the spec's `seed`; null = the spec's `seeds` (e.g. one
+    dataset's cell raised to 5 seeds beside the others' 3, without renaming their trials)."""
     tag: Annotated[str, pydantic.StringConstraints(pattern=r"^[A-Za-z0-9._-]*$")] = ""
     """Suffix of this grid's trial names (letters, digits, '.', '_', '-'); needed when two grids would
     otherwise give the same names."""

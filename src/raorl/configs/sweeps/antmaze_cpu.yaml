@@ -37,6 +37,15 @@
 # each seed's drop from eps 0 to its mean over the larger radii (raorl.report.claims). Cost, estimated
 # from one point measured before (mass 0.5, 10 episodes: 7 s with start-up; episodes end at the goal):
 # 162 points of 20 episodes, under 0.5 core-hours.
+#
+# Seeds 3 and 4 of umaze-diverse's ReBRAC and RAORL (added 2026-12-25, before either ran; issue 42 item 4): the
+# one AntMaze cell the earlier claim rested on gets the 5 seeds of the other protocols, with this file's settings
+# unchanged (`seeds: 5` on its grid; the other trials keep their names and 3 seeds). Cost at the AntMaze study's
+# measured rates (0.92-1.31 h per 300k ReBRAC updates, RAORL ~1.3x): ~0.7 h + ~0.9 h a seed, ~3.2 h for the four,
+# counted in configs/sweeps/antmaze_medium_large.yaml's budget. They train on umaze-diverse built on the machine
+# that runs them: the build is bit-exact only on one CPU model (docs/datasets.md), so seeds 3-4 may see a dataset
+# that differs in its float details from the one seeds 0-2 saw, from the same recipe and behaviour checkpoint.
+#   raorl sweep antmaze_cpu --backend local --out results/antmaze_cpu --only 'antmaze-umaze-diverse-v0__rebrac__*__s[34]'
 name: antmaze_cpu
 steps: 200000
 batch_size: null     # CORL's 256 for both algorithms, from configs/
@@ -47,12 +56,16 @@ eval_every: 20000
 eval_episodes: 20
 profile: d4rl-1m
 grids:
+  - datasets: [raorl/antmaze/umaze-v0]
+    algorithms: [rebrac]
+    adversary: [true, false]
+  - datasets: [raorl/antmaze/umaze-diverse-v0]
+    algorithms: [rebrac]
+    adversary: [true, false]
+    seeds: 5
   - datasets: &umazes
       - raorl/antmaze/umaze-v0
       - raorl/antmaze/umaze-diverse-v0
-    algorithms: [rebrac]
-    adversary: [true, false]
-  - datasets: *umazes
     algorithms: [iql]
     adversary: [false]
 robustness:
