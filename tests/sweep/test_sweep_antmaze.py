@@ -73,3 +73,14 @@ def test_pen_cpu_spec_trains_at_the_pilots_budget() -> None:
     assert (expert.adversary.eps_scale, expert.adversary.alpha) == (0.03, 0.9)
     base = algo_config(trials["pen-expert-v0__rebrac__base__s0"].train, parse("raorl/pen/expert-v0"))
     assert not base.adversary.enabled
+
+
+def test_pen_cpu_robustness_covers_every_trial_of_the_datasets_where_both_learned() -> None:
+    trials = expand_grid(load_sweep_spec("pen_cpu"))
+    covered = {t.name: sorted(r.attack or r.dynamics for r in t.robustness) for t in trials if t.robustness}
+    assert covered == {f"pen-expert-v0__rebrac__{arm}__s{s}": ["friction", "mass", "min_q", "random"]
+                       for arm in ("raorl", "base") for s in range(5)}
+    min_q = next(r for t in trials for r in t.robustness if r.attack == "min_q")
+    assert (min_q.eps, min_q.episodes, min_q.attack_order) == ((0.0, 0.025, 0.05, 0.075, 0.1), 20, "first")
+    mass = next(r for t in trials for r in t.robustness if r.dynamics == "mass")
+    assert (mass.ratios[0], mass.ratios[-1], len(mass.ratios), mass.episodes) == (0.5, 1.5, 11, 20)

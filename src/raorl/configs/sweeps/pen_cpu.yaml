@@ -44,3 +44,32 @@ grids:
     algorithms: [rebrac]
     adversary: [false, true]
     steps: 50000
+# Robustness (the header's rule): each dataset's entries were added once its 10 trials were DONE and both methods'
+# 100-episode finals lay above the data's level (mean's 95% interval above it; `raorl report results/pen_cpu`), and
+# before any robustness point was computed. `raorl sweep pen_cpu` again runs only these on the finished trials.
+#   expert (added 2026-12-25): ReBRAC 107.1 [99.3, 112.5], RAORL 105.8 [100.4, 110.9] against the data's 91.9 (5 seeds each).
+robustness:
+  - datasets: &pen [raorl/pen/expert-v0]
+    algorithms: [rebrac]
+    adversary: [true, false]
+    attack: min_q
+    eps: &radii [0.0, 0.025, 0.05, 0.075, 0.1]
+    episodes: 20
+  - datasets: *pen
+    algorithms: [rebrac]
+    adversary: [true, false]
+    attack: random
+    eps: *radii
+    episodes: 20
+  - datasets: *pen
+    algorithms: [rebrac]
+    adversary: [true, false]
+    dynamics: mass
+    ratios: &ratios [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
+    episodes: 20
+  - datasets: *pen
+    algorithms: [rebrac]
+    adversary: [true, false]
+    dynamics: friction
+    ratios: *ratios
+    episodes: 20
