@@ -78,8 +78,8 @@ def test_pen_cpu_spec_trains_at_the_pilots_budget() -> None:
 def test_pen_cpu_robustness_covers_every_trial_of_the_datasets_where_both_learned() -> None:
     trials = expand_grid(load_sweep_spec("pen_cpu"))
     covered = {t.name: sorted(r.attack or r.dynamics for r in t.robustness) for t in trials if t.robustness}
-    assert covered == {f"pen-expert-v0__rebrac__{arm}__s{s}": ["friction", "mass", "min_q", "random"]
-                       for arm in ("raorl", "base") for s in range(5)}
+    assert covered == {f"pen-{level}-v0__rebrac__{arm}__s{s}": ["friction", "mass", "min_q", "random"]
+                       for level in ("expert", "cloned") for arm in ("raorl", "base") for s in range(5)}
     min_q = next(r for t in trials for r in t.robustness if r.attack == "min_q")
     assert (min_q.eps, min_q.episodes, min_q.attack_order) == ((0.0, 0.025, 0.05, 0.075, 0.1), 20, "first")
     mass = next(r for t in trials for r in t.robustness if r.dynamics == "mass")

@@ -48,8 +48,9 @@ grids:
 # 100-episode finals lay above the data's level (mean's 95% interval above it; `raorl report results/pen_cpu`), and
 # before any robustness point was computed. `raorl sweep pen_cpu` again runs only these on the finished trials.
 #   expert (added 2026-12-25): ReBRAC 107.1 [99.3, 112.5], RAORL 105.8 [100.4, 110.9] against the data's 91.9 (5 seeds each).
+#   cloned (added 2026-12-25): ReBRAC 86.5 [79.8, 92.5], RAORL 85.5 [77.0, 93.4] against the data's 45.8 (5 seeds each).
 robustness:
-  - datasets: &pen [raorl/pen/expert-v0]
+  - datasets: &pen [raorl/pen/expert-v0, raorl/pen/cloned-v0]
     algorithms: [rebrac]
     adversary: [true, false]
     attack: min_q
