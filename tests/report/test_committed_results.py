@@ -15,7 +15,8 @@ from raorl.report import make_report
 ROOT = Path(__file__).resolve().parents[2]
 RESULTS_DOC = Path("docs/results.md")
 RESULTS_BLOCKS: tuple[tuple[Path, str | None], ...] = (
-    (Path("results/cpu_protocol_v2"), None), (Path("results/antmaze_cpu"), "antmaze_cpu"))
+    (Path("results/cpu_protocol_v2"), None), (Path("results/antmaze_cpu"), "antmaze_cpu"),
+    (Path("results/pen_cpu"), "pen_cpu"))
 """The sweeps docs/results.md holds a block of, each with the block's name (``raorl report --block``; None =
 unnamed)."""
 DOC_BLOCKS = ((Path("results/antmaze_cpu"), Path("docs/antmaze_cpu.md")),)
@@ -23,7 +24,7 @@ DOC_BLOCKS = ((Path("results/antmaze_cpu"), Path("docs/antmaze_cpu.md")),)
 ADVICE_BLOCKS = ((Path("results/radius_study"), Path("README.md"), "radius_study"),)
 """(sweep, file, block name) of the radius study's advice (``raorl report --part radius-advice``)."""
 REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path("results/antmaze_cpu"),
-            Path("results/radius_study"), Path("results/rorl_cpu"))
+            Path("results/radius_study"), Path("results/rorl_cpu"), Path("results/pen_cpu"))
 """Every sweep whose committed report must regenerate unchanged; for a sweep still landing the report lists the
 missing trials, and is regenerated with the trials it commits."""
 PILOTS = ((Path("results/antmaze_pilot"), (200_000, 300_000, 400_000)),
