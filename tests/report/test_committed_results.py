@@ -93,3 +93,28 @@ def test_committed_pilot_report_is_regenerated_unchanged(results: Path, budgets:
         make_report(results, budgets=budgets)
     path = results / "report" / "report.md"
     assert (tmp_path / path).read_text() == (ROOT / path).read_text()
+
+
+README_ROWS = {"MuJoCo locomotion (9 x 5)": Path("results/cpu_protocol_v2"),
+               "AntMaze umaze, umaze-diverse (2 x 3)": Path("results/antmaze_cpu"),
+               "Adroit pen expert, cloned (2 x 5)": Path("results/pen_cpu")}
+"""README's results rows that are a sweep's Table 1 average (its committed report, itself regenerated above)."""
+
+
+def _cells(line: str) -> list[str]:
+    return [c.strip() for c in line.strip().strip("|").split("|")]
+
+
+@pytest.mark.parametrize(("label", "results"), README_ROWS.items(), ids=list(README_ROWS))
+def test_readme_results_row_is_its_reports_average(label: str, results: Path) -> None:
+    lines = (ROOT / "README.md").read_text().splitlines()
+    header = _cells(next(ln for ln in lines if ln.startswith("| benchmark")))
+    row = dict(zip(header, _cells(next(ln for ln in lines if ln.startswith(f"| {label} |")))))
+    report = (ROOT / results / "report" / "report.md").read_text().split("## Table 1", 1)[1].splitlines()
+    table_header = _cells(next(ln for ln in report if ln.startswith("| Dataset |")))
+    average = dict(zip(table_header, _cells(next(ln for ln in report if ln.startswith("| Average |")))))
+    average["data's level"] = average.pop("Data")
+    shown = {k: v for k, v in row.items() if k != "benchmark (datasets x seeds)" and v != "–"}
+    assert shown, label
+    for column, value in shown.items():
+        assert average[column].split(" (")[0] == value, (label, column)
