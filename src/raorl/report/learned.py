@@ -20,8 +20,6 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Literal
 
-import numpy as np
-
 from raorl import stats
 from raorl.markdown import DASH, count, table
 from raorl.report.runs import Method, Run, column_labels
@@ -97,8 +95,7 @@ def learned(scores: Mapping[tuple[str, Method], Score], levels: Mapping[str, Dat
     for (dataset, method), score in scores.items():
         if method.adversary or dataset not in levels:
             continue
-        values = np.array([[score.per_seed[k] for k in sorted(score.per_seed)]], dtype=np.float64).T
-        (_, _, estimate), = stats.per_task(values)
+        estimate = stats.mean_interval(score.per_seed[k] for k in sorted(score.per_seed))
         out.append(Learned(dataset, method, levels[dataset].level, estimate, len(score.per_seed)))
     return sorted(out, key=lambda x: (dataset_order(x.dataset), method_order(x.method)))
 

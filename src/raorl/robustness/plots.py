@@ -19,15 +19,15 @@ BAND_REPS = 5_000
 
 def seed_curve(records: Sequence[RobustnessRecord]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(magnitudes, mean over seeds, low, high): the per-seed mean normalised score and the 95% bootstrap
-    interval of its mean over seeds (:func:`raorl.stats.per_task`), sorted by magnitude.
+    interval of its mean over seeds (:func:`raorl.stats.mean_interval`), sorted by magnitude.
 
     The curve of Figure 2: one run's records of one sweep.
     """
     by_x = group_by(records, lambda r: r.condition.magnitude)
     xs = sorted(by_x)
-    bands = [stats.per_task(np.array([[r.score_mean] for r in by_x[x]]), reps=BAND_REPS)[0] for x in xs]
-    return (np.array(xs, dtype=float), np.array([m for m, _, _ in bands]),
-            np.array([e.low for _, _, e in bands]), np.array([e.high for _, _, e in bands]))
+    bands = [stats.mean_interval((r.score_mean for r in by_x[x]), reps=BAND_REPS) for x in xs]
+    return (np.array(xs, dtype=float), np.array([e.value for e in bands]),
+            np.array([e.low for e in bands]), np.array([e.high for e in bands]))
 
 
 def plot_robustness(results: Iterable[RobustnessRecord | str | Path], out_png: str | Path) -> Figure:
