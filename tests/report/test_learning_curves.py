@@ -14,8 +14,8 @@ from matplotlib.figure import Figure
 import raorl.curves as curves
 from raorl.curves import Band, draw
 from raorl.report import find_runs
-from raorl.report.figures import INTERVAL, dataset_curves, interval_band, learning_curves
-from tests.report.test_finals import PLAY, trial
+from raorl.report.figures import INTERVAL, dataset_curves, interval_band, learning_curves, seed_note
+from tests.report.test_finals import EVERY, PLAY, trial
 from tests.report.test_report import ME, write_run
 
 
@@ -41,6 +41,20 @@ def test_dataset_curves_label_each_method_with_its_seeds_and_carry_the_data_leve
     assert list(got[PLAY].bands) == ["RAORL (2 seeds)", "ReBRAC (3 seeds)"] and got[PLAY].level == 6.2
     assert got[PLAY].bands["ReBRAC (3 seeds)"] == Band((25, 50), (0.0, 20.0), (0.0, 10.0), (0.0, 30.0))
     assert got[ME].level is None
+
+
+def test_the_legend_says_from_which_step_a_curve_rests_on_fewer_seeds() -> None:
+    # seed 2 still running (evaluated to 25k only), as while a sweep is under way; one seed at 75k has no band
+    assert seed_note(rows({25_000: [1.0, 2.0, 3.0], 50_000: [4.0, 5.0], 75_000: [6.0]})) == "3 seeds; fewer from 50k"
+    assert seed_note(rows({10: [1.0, 2.0], 20: [3.0]})) == "2 seeds; fewer from 20"
+    assert seed_note(rows({25_000: [1.0, 2.0], 50_000: [3.0, 4.0]})) == "2 seeds"
+    assert seed_note(rows({25_000: [1.0]})) == "1 seed"
+
+
+def test_a_running_trial_shows_in_its_method_label(tmp_path: Path) -> None:
+    trial(tmp_path, "mp_raorl", PLAY, True, [[0.0, 0.0, 0.0], [50.0, 40.0]], None)
+    (label,) = dataset_curves(find_runs(tmp_path))[PLAY].bands
+    assert label == f"RAORL (3 seeds; fewer from {2 * EVERY})"
 
 
 def test_draw_shades_each_band_and_draws_the_data_level() -> None:

@@ -41,6 +41,18 @@ class DatasetCurves:
     """The data's own level (the bar the *Did the base algorithms learn?* table judges by), where recorded."""
 
 
+def seed_note(rows: Iterable[Mapping[str, Any]]) -> str:
+    """How many seeds a curve pools ("5 seeds"), and from which step on its points rest on fewer ("5 seeds; fewer from
+    50k"), as while some of its trials are still running: the legend should not claim seeds a point lacks."""
+    rows = list(rows)
+    seeds = len({int(row["seed"]) for row in rows})
+    short = [step for step, values in by_step(rows).items() if len(values) < seeds]
+    if not short:
+        return count(seeds, "seed")
+    first = min(short)
+    return f"{count(seeds, 'seed')}; fewer from {f'{first // 1000}k' if first % 1000 == 0 else first}"
+
+
 def dataset_curves(runs: Sequence[Run]) -> dict[str, DatasetCurves]:
     """dataset -> its figure's curves: per method, the rows of all its runs pooled, as :func:`interval_band`."""
     levels = data_levels(runs)
@@ -54,8 +66,7 @@ def dataset_curves(runs: Sequence[Run]) -> dict[str, DatasetCurves]:
         labels = column_labels(sorted(methods, key=method_order))
         for m, label in labels.items():
             rows = [row for run in methods[m] for row in run.history]
-            seeds = len({int(row["seed"]) for row in rows})
-            bands[f"{label} ({count(seeds, 'seed')})"] = interval_band(rows)
+            bands[f"{label} ({seed_note(rows)})"] = interval_band(rows)
         level = levels.get(dataset)
         out[dataset] = DatasetCurves(bands, None if level is None else level.level)
     return out
