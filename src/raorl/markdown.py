@@ -21,6 +21,11 @@ def count(n: int, noun: str) -> str:
     return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
+def updates(n: int) -> str:
+    """An update count as the reports write it: ``300k``, or ``1,234`` when not a whole thousand."""
+    return f"{n // 1000}k" if n % 1000 == 0 else f"{n:,}"
+
+
 def table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> list[str]:
     """The lines of a markdown table; a ``|`` inside a cell (a CPU identity's separators) is escaped, so it
     stays in its cell."""

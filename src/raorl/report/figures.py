@@ -13,7 +13,7 @@ import numpy as np
 from raorl import stats
 from raorl.curves import Band, by_step, plot_bands
 from raorl.data.spec import parse as parse_spec
-from raorl.markdown import count
+from raorl.markdown import count, updates
 from raorl.report.learned import data_levels
 from raorl.report.runs import Method, Run, column_labels
 from raorl.report.scores import method_order
@@ -49,8 +49,7 @@ def seed_note(rows: Iterable[Mapping[str, Any]]) -> str:
     short = [step for step, values in by_step(rows).items() if len(values) < seeds]
     if not short:
         return count(seeds, "seed")
-    first = min(short)
-    return f"{count(seeds, 'seed')}; fewer from {f'{first // 1000}k' if first % 1000 == 0 else first}"
+    return f"{count(seeds, 'seed')}; fewer from {updates(min(short))}"
 
 
 def dataset_curves(runs: Sequence[Run]) -> dict[str, DatasetCurves]:

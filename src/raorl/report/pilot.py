@@ -14,6 +14,7 @@ from typing import Literal
 
 import numpy as np
 
+from raorl.markdown import updates
 from raorl.report.learned import DataLevel
 from raorl.report.runs import Method, Run
 
@@ -77,15 +78,11 @@ def read_budgets(runs: Iterable[Run], levels: Mapping[str, DataLevel], budgets: 
     return out
 
 
-def _updates(n: int) -> str:
-    return f"{n // 1000}k" if n % 1000 == 0 else f"{n:,}"
-
-
 def budget_section(readings: Sequence[Reading], budgets: Sequence[int]) -> list[str]:
     """The report's "Budget pilot" section: each seed's means up to each candidate, and the B the rule fixes."""
     if not readings or not budgets:
         return []
-    heads = " | ".join(f"up to {_updates(b)}" for b in budgets)
+    heads = " | ".join(f"up to {updates(b)}" for b in budgets)
     lines = ["## Budget pilot", "",
              f"Each seed's mean score over its {WINDOW} evaluations up to B (B's and the two before it; success x 100 "
              "on AntMaze) against the data's level. B is the smallest candidate at which every seed is above it "
@@ -101,7 +98,7 @@ def budget_section(readings: Sequence[Reading], budgets: Sequence[int]) -> list[
             verdict = f"**B = {r.budget:,}**"
         elif r.state == "pending":
             ruled_out = [b for b in budgets if all(m[b] is not None for m in r.means.values())]
-            verdict = ("pending: " + (f"not {', '.join(map(_updates, ruled_out))} (a seed at or below "
+            verdict = ("pending: " + (f"not {', '.join(map(updates, ruled_out))} (a seed at or below "
                                       "the data there); " if ruled_out else "")
                        + "not every seed has been evaluated at the next candidate")
         else:
