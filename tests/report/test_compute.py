@@ -105,6 +105,14 @@ def test_a_run_still_training_counts_in_the_hours_not_in_the_minutes_per_run(tmp
     assert f"| IQL | 0 (+1 training) | - | - | - | {60 / 3600:.2f} | - |" in text
 
 
+def test_a_run_started_with_no_evaluation_yet_is_training_not_a_zero_minute_run(tmp_path: Path) -> None:
+    write_timed_run(tmp_path, "a", "rebrac", [{"wall_s": 600.0}, {"wall_s": 600.0}], {"duration_s": 1200.0})
+    write_timed_run(tmp_path, "b", "rebrac", [], steps=200)  # its process started, metrics.jsonl still empty
+    text = "\n".join(compute(run_times(find_runs(tmp_path))))
+    assert "2 runs: **0.33 hours**" in text and "1 run still training" in text
+    assert "| ReBRAC | 1 (+1 training) | 20.0 | 20.0 | 20.0 | 0.33 | - |" in text
+
+
 def test_no_cpu_column_where_no_run_records_one(runs: list) -> None:
     assert "| method | runs |" in "\n".join(compute(run_times(runs)))
 

@@ -142,9 +142,10 @@ class Run:
 
     @property
     def training(self) -> bool:
-        """Some seed's last evaluation comes before the configured updates: the run is still training (or was
-        stopped before its end)."""
-        return any(step < self.steps for step, _ in self.recent(1).values())
+        """No evaluation yet, or some seed's last one comes before the configured updates: the run is still
+        training (or was stopped before its end)."""
+        last = self.recent(1)
+        return not last or any(step < self.steps for step, _ in last.values())
 
     @property
     def last_rows(self) -> dict[int, dict[str, Any]]:
