@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from raorl.data.spec import parse as parse_spec
+from raorl.markdown import updates
 
 LAST_EVALS = 3
 TIE = 0.1
@@ -96,7 +97,7 @@ def table(cells: list[Cell]) -> str:
                 row.append("")
             else:
                 mark = "**" if chosen.get(dataset) == c else ""
-                pending = "" if c.done else f" (at {c.step // 1000}k)"
+                pending = "" if c.done else f" (at {updates(c.step)})"
                 row.append(f"{mark}{c.score:.1f}{mark} / {c.final:.1f}{pending}")
         pick = chosen.get(dataset)
         corl = algos.get_config("rebrac", dataset, "d4rl-1m")
