@@ -24,9 +24,13 @@ DOC_BLOCKS = ((Path("results/antmaze_cpu"), Path("docs/antmaze_cpu.md")),)
 ADVICE_BLOCKS = ((Path("results/radius_study"), Path("README.md"), "radius_study"),)
 """(sweep, file, block name) of the radius study's advice (``raorl report --part radius-advice``)."""
 REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path("results/antmaze_cpu"),
-            Path("results/radius_study"), Path("results/rorl_cpu"), Path("results/pen_cpu"))
+            Path("results/radius_study"), Path("results/rorl_cpu"), Path("results/pen_cpu"),
+            Path("results/antmaze_medium_large"))
 """Every sweep whose committed report must regenerate unchanged; for a sweep still landing the report lists the
 missing trials, and is regenerated with the trials it commits."""
+LANDING = (Path("results/antmaze_cpu"), Path("results/antmaze_medium_large"))
+"""Sweeps of REPORTED still landing: read with their checkpoints' step markers, so a trial stopped at a committed
+checkpoint stands in the report where it stopped, as ``raorl report`` on the checkout says."""
 PILOTS = ((Path("results/antmaze_pilot"), (200_000, 300_000, 400_000)),
           (Path("results/pen_pilot"), (50_000, 100_000, 200_000)))
 """Budget pilots whose committed report (with its ``--budgets`` section) must regenerate unchanged."""
@@ -34,7 +38,9 @@ PILOTS = ((Path("results/antmaze_pilot"), (200_000, 300_000, 400_000)),
 
 def copy_results(results: Path, tree: Path, partial: bool = False) -> None:
     """A copy of what the report reads (configs, metrics, DONE markers, robustness results, the sweep spec; not
-    the weights); ``partial``: with the checkpoints' step markers, which say where an unfinished trial stands."""
+    the weights); ``partial`` (always for a sweep of LANDING): with the checkpoints' step markers, which say where an
+    unfinished trial stands."""
+    partial = partial or results in LANDING
     if not (ROOT / results / "sweep.json").exists():
         pytest.skip("not a checkout of the repository (no committed results)")
     left_out = ("*.safetensors", "state.msgpack", "tb", "report", "diagnostics") if partial else (
@@ -97,7 +103,8 @@ def test_committed_pilot_report_is_regenerated_unchanged(results: Path, budgets:
 
 README_ROWS = {"MuJoCo locomotion (9 x 5)": Path("results/cpu_protocol_v2"),
                "AntMaze umaze, umaze-diverse (2 x 3)": Path("results/antmaze_cpu"),
-               "Adroit pen expert, cloned (2 x 5)": Path("results/pen_cpu")}
+               "Adroit pen expert, cloned (2 x 5)": Path("results/pen_cpu"),
+               "AntMaze medium-play, large-play (2 x 5)": Path("results/antmaze_medium_large")}
 """README's results rows that are a sweep's Table 1 average (its committed report, itself regenerated above)."""
 
 
