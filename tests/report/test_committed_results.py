@@ -28,24 +28,18 @@ REPORTED = (Path("results/cpu_protocol"), Path("results/cpu_protocol_v2"), Path(
             Path("results/antmaze_medium_large"))
 """Every sweep whose committed report must regenerate unchanged; for a sweep still landing the report lists the
 missing trials, and is regenerated with the trials it commits."""
-LANDING = (Path("results/antmaze_cpu"), Path("results/antmaze_medium_large"))
-"""Sweeps of REPORTED still landing: read with their checkpoints' step markers, so a trial stopped at a committed
-checkpoint stands in the report where it stopped, as ``raorl report`` on the checkout says."""
 PILOTS = ((Path("results/antmaze_pilot"), (200_000, 300_000, 400_000)),
           (Path("results/pen_pilot"), (50_000, 100_000, 200_000)))
 """Budget pilots whose committed report (with its ``--budgets`` section) must regenerate unchanged."""
 
 
-def copy_results(results: Path, tree: Path, partial: bool = False) -> None:
-    """A copy of what the report reads (configs, metrics, DONE markers, robustness results, the sweep spec; not
-    the weights); ``partial`` (always for a sweep of LANDING): with the checkpoints' step markers, which say where an
-    unfinished trial stands."""
-    partial = partial or results in LANDING
+def copy_results(results: Path, tree: Path) -> None:
+    """A copy of what the report reads (configs, metrics, DONE markers, robustness results, the sweep spec, the
+    checkpoints' step markers, which say where a trial stopped at a committed checkpoint stands; not the weights)."""
     if not (ROOT / results / "sweep.json").exists():
         pytest.skip("not a checkout of the repository (no committed results)")
-    left_out = ("*.safetensors", "state.msgpack", "tb", "report", "diagnostics") if partial else (
-        "*.safetensors", "checkpoint", "tb", "report", "diagnostics")
-    shutil.copytree(ROOT / results, tree / results, ignore=shutil.ignore_patterns(*left_out))
+    shutil.copytree(ROOT / results, tree / results,
+                    ignore=shutil.ignore_patterns("*.safetensors", "state.msgpack", "tb", "report", "diagnostics"))
 
 
 def report_in(tree: Path, results: Path, readme: Path | None = None, block: str | None = None) -> None:
@@ -93,7 +87,7 @@ def test_committed_report_is_regenerated_unchanged(results: Path, tmp_path: Path
 @pytest.mark.parametrize(("results", "budgets"), PILOTS, ids=str)
 def test_committed_pilot_report_is_regenerated_unchanged(results: Path, budgets: tuple[int, ...],
                                                          tmp_path: Path) -> None:
-    copy_results(results, tmp_path, partial=True)
+    copy_results(results, tmp_path)
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(tmp_path)
         make_report(results, budgets=budgets)
