@@ -87,3 +87,35 @@ grids:
     eps_unit: state_std
     alpha: [0.9]
     steps: 300000
+# Robustness (the header's rule): a maze's entries are added once its 10 trials of both methods are DONE and both
+# methods' 100-episode finals lie above the data's level (mean's 95% interval above it; `raorl report
+# results/antmaze_medium_large`), and before any robustness point is computed. `raorl sweep antmaze_medium_large`
+# again runs these on the finished trials.
+#   large-play (added 2026-12-25): ReBRAC 47.6 [39.0, 57.6], RAORL 39.2 [18.6, 54.0] against the data's 16.9
+#   (5 seeds each). The entries also match the RAORL arm at 0.03 x state std once its trials are DONE.
+#   medium-play: not added, ReBRAC 11.4 [4.4, 18.8] and RAORL 10.0 [6.0, 14.2] do not lie above the data's 6.2.
+robustness:
+  - datasets: &robust [raorl/antmaze/large-play-v0]
+    algorithms: [rebrac]
+    adversary: [true, false]
+    attack: min_q
+    eps: &radii [0.0, 0.025, 0.05, 0.075, 0.1]
+    episodes: 20
+  - datasets: *robust
+    algorithms: [rebrac]
+    adversary: [true, false]
+    attack: random
+    eps: *radii
+    episodes: 20
+  - datasets: *robust
+    algorithms: [rebrac]
+    adversary: [true, false]
+    dynamics: mass
+    ratios: &ratios [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5]
+    episodes: 20
+  - datasets: *robust
+    algorithms: [rebrac]
+    adversary: [true, false]
+    dynamics: friction
+    ratios: *ratios
+    episodes: 20
