@@ -137,3 +137,27 @@ def test_progress_estimates_the_rest_from_the_finished_trials(tmp_path: Path) ->
                          " more hours of one process, robustness sweeps not included; not counted: RAORL (no finished"
                          " trial yet).")
     assert progress(tmp_path)[-1] == ""  # without runs, no estimate
+
+
+def test_progress_says_the_rest_cannot_be_timed_when_only_untimed_methods_are_left(tmp_path: Path) -> None:
+    spec = {"name": "unit", "steps": 200, "seeds": 1, "seeds_per_trial": 1,
+            "grids": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [True, False]}]}
+    (tmp_path / "sweep.json").write_text(json.dumps(spec))
+    write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s0", "rebrac",
+                    [{"wall_s": 3600.0}, {"wall_s": 3600.0}], {"duration_s": 7200.0, "step": 200})
+    lines = progress(tmp_path, run_times(find_runs(tmp_path)))
+    assert lines[-2] == "The training left cannot be timed yet: it is all of RAORL (no finished trial yet)."
+
+
+def test_progress_says_only_robustness_is_left_when_every_trial_is_trained(tmp_path: Path) -> None:
+    spec = {"name": "unit", "steps": 200, "seeds": 1, "seeds_per_trial": 1,
+            "grids": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [False]}],
+            "robustness": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [False], "attack": "random",
+                            "eps": [0.0, 0.1], "episodes": 2}]}
+    (tmp_path / "sweep.json").write_text(json.dumps(spec))
+    # trained (DONE at 200 of 200), its robustness sweep not computed yet
+    write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s0", "rebrac",
+                    [{"wall_s": 3600.0}, {"wall_s": 3600.0}], {"duration_s": 7200.0, "step": 200})
+    lines = progress(tmp_path, run_times(find_runs(tmp_path)))
+    assert "0 of the 1 trial of sweep `unit` have finished" in lines[2]
+    assert lines[-2] == "Every trial is trained; what is left is robustness sweeps."

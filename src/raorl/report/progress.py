@@ -27,7 +27,7 @@ def progress(results_dir: Path, timed: Timed = ()) -> list[str]:
     trials = expand_grid(spec)
     per_method = mean_train_s(timed)
     left: dict[tuple[str, str], list[str]] = {}
-    need_s, unknown = 0.0, set()
+    need_s, timed_left, unknown = 0.0, 0, set()
     for trial, status in zip(trials, sweep_status(trials, results_dir)):
         if status.state != "done":
             cfg = trial.train
@@ -36,8 +36,11 @@ def progress(results_dir: Path, timed: Timed = ()) -> list[str]:
             seeds = seed_range(cfg.seed, cfg.seeds)
             left.setdefault((cfg.dataset, method.label(with_overrides=True)), []).append(
                 seeds if status.state == "pending" else f"{seeds} ({status.state})")
+            if status.step >= status.steps:
+                continue  # trained; only its robustness sweeps are left
             if method in per_method:
                 need_s += per_method[method] * (1 - status.step / status.steps)
+                timed_left += 1
             else:
                 unknown.add(method.label(with_overrides=True))
     n_left = sum(len(v) for v in left.values())
@@ -48,9 +51,20 @@ def progress(results_dir: Path, timed: Timed = ()) -> list[str]:
         return [*lines, ""]
     rows = [(dataset, method, ", ".join(seeds)) for (dataset, method), seeds in
             sorted(left.items(), key=lambda kv: (dataset_order(kv[0][0]), kv[0][1]))]
-    estimate = ([f"At the mean training time of each method's finished trials (Compute), the rest needs about "
-                 f"{need_s / 3600:.1f} more hours of one process, robustness sweeps not included"
-                 + (f"; not counted: {', '.join(sorted(unknown))} (no finished trial yet)" if unknown else "") + ".", ""]
-                if per_method else [])
+    estimate = ([_estimate(need_s, timed_left, sorted(unknown)), ""] if per_method else [])
     return [*lines, "", f"Not finished ({count(n_left, 'trial')}; pending unless marked):", "",
             *table(["dataset", "method", "seeds"], rows), "", *estimate]
+
+
+def _estimate(need_s: float, timed_left: int, unknown: list[str]) -> str:
+    """The sentence on the training time left: ``need_s`` seconds for the ``timed_left`` trials of methods with a
+    finished trial, and the methods (``unknown``) whose trials cannot be timed yet; a sweep whose trials are all
+    trained has only robustness sweeps left, and says that rather than "0.0 more hours"."""
+    untimed = f"{', '.join(unknown)} (no finished trial yet)"
+    if timed_left:
+        return ("At the mean training time of each method's finished trials (Compute), the rest needs about "
+                f"{need_s / 3600:.1f} more hours of one process, robustness sweeps not included"
+                + (f"; not counted: {untimed}" if unknown else "") + ".")
+    if unknown:
+        return f"The training left cannot be timed yet: it is all of {untimed}."
+    return "Every trial is trained; what is left is robustness sweeps."
