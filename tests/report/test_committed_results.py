@@ -96,7 +96,7 @@ def test_committed_pilot_report_is_regenerated_unchanged(results: Path, budgets:
 
 
 README_ROWS = {"MuJoCo locomotion (9 x 5)": Path("results/cpu_protocol_v2"),
-               "AntMaze umaze, umaze-diverse (2 x 3)": Path("results/antmaze_cpu"),
+               "AntMaze umaze (x 3), umaze-diverse (x 5; IQL x 3)": Path("results/antmaze_cpu"),
                "Adroit pen expert, cloned (2 x 5)": Path("results/pen_cpu"),
                "AntMaze medium-play, large-play (2 x 5)": Path("results/antmaze_medium_large")}
 """README's results rows that are a sweep's Table 1 average (its committed report, itself regenerated above)."""

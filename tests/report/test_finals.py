@@ -176,3 +176,31 @@ def test_dataset_verdicts_by_hand() -> None:
     # datasets in the paper's order; one where a method has no seed yet is not a verdict at all
     verdicts = dataset_verdicts({LARGE: ({0: 1.0}, {0: 1.0}), PLAY: ({0: 1.0}, {0: 1.0}), DIVERSE: ({}, {0: 1.0})})
     assert [v.dataset for v in verdicts] == [PLAY, LARGE]
+
+
+def test_without_final_evaluations_a_dataset_with_more_seeds_is_judged_alone(tmp_path: Path) -> None:
+    """The pooled claim takes the first 3 seeds where medium-play has 5 (rliable needs as many runs per task): the
+    two extra seeds must still be judged, on that dataset alone."""
+    trial(tmp_path, "mp_raorl", PLAY, True, [[0.0] * 5, [60.0, 61.0, 62.0, 10.0, 10.0]], None)
+    trial(tmp_path, "mp_base", PLAY, False, [[0.0] * 5, [40.0, 35.0, 12.0, 50.0, 50.0]], None)
+    trial(tmp_path, "lp_raorl", LARGE, True, [[0.0] * 3, [30.0] * 3], None)
+    trial(tmp_path, "lp_base", LARGE, False, [[0.0] * 3, [30.0] * 3], None)
+    text = report_of(tmp_path)
+    claims = text[text.index("## Claims"):text.index("## Did the base")]
+    assert "Where a pooled claim leaves seeds out, each dataset is also judged alone, on every finished seed" in claims
+    lines = claims.splitlines()
+    at = next(i for i, ln in enumerate(lines) if ln.startswith("- RAORL >= ReBRAC (final score): "))
+    assert "(2 datasets x 3 vs 3 seeds; both methods: the first 3 seeds where a dataset has more)" in lines[at]
+    # medium-play on its 5 x 5 pairs: RAORL's 60-62 beat all five of ReBRAC's, its two 10s none: 15 / 25
+    assert lines[at + 1] == (f"  - on {PLAY} alone: **inconclusive**: P(RAORL > ReBRAC) = 0.60 ["
+                             + lines[at + 1].split("[", 1)[1])
+    assert lines[at + 1].endswith("; mean 40.6 vs 37.4 (5 vs 5 seeds).")
+    assert lines[at + 2].startswith(f"  - on {LARGE} alone: **inconclusive**: P(RAORL > ReBRAC) = 0.50 [0.50, 0.50]")
+
+
+def test_with_every_seed_in_the_pooled_claim_no_dataset_is_judged_alone(tmp_path: Path) -> None:
+    for dataset, slug in ((PLAY, "mp"), (LARGE, "lp")):
+        trial(tmp_path, f"{slug}_raorl", dataset, True, [[0.0] * 3, [60.0, 61.0, 62.0]], None)
+        trial(tmp_path, f"{slug}_base", dataset, False, CURVE, None)
+    claims = report_of(tmp_path)
+    assert " alone: " not in claims and "Where a pooled claim leaves seeds out" not in claims

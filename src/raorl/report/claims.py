@@ -149,14 +149,18 @@ def claims(comparisons: Sequence[Comparison], pairs: Sequence[tuple[Run, Any]],
 
     ``results`` (raorl.report.learned) adds a second reading of a final-score claim without the datasets
     where the base algorithm ended below its data. ``reading`` (:func:`raorl.report.scores.final_reading`), given
-    where some seed's final score is a final evaluation, is stated, and each dataset is read on its own too."""
-    per_dataset = reading is not None
+    where some seed's final score is a final evaluation, is stated, and each dataset is read on its own too; so it is
+    where a pooled comparison leaves seeds out (the first ``n`` of a dataset with more, or a dataset with fewer), so
+    that a dataset's extra seeds are judged somewhere."""
+    partial = any(c.note for c in comparisons)
+    per_dataset = reading is not None or partial
+    alone = (f"Each dataset is also judged alone, on every finished seed of both there (no verdict under {MIN_SEEDS} "
+             "seeds of each).")
     lines = ["## Claims", "",
              "Judged on P(A > B) with its 95% stratified bootstrap interval over datasets x seeds (rliable): held "
              "above 0.5, did not hold below, inconclusive when the interval contains 0.5"
-             + ("." if reading is None else
-                f"; {reading}. Each dataset is also judged alone, on every finished seed of both there (no verdict "
-                f"under {MIN_SEEDS} seeds of each)."), ""]
+             + (f"; {reading}. {alone}" if reading is not None else
+                f". Where a pooled claim leaves seeds out, {alone[0].lower()}{alone[1:]}" if partial else "."), ""]
     by_label = {c.a.base_label: c for c in comparisons}
     for label, base_label in COMPARED:
         what = f"{label} >= {base_label} (final score)"
