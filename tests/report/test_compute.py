@@ -121,13 +121,20 @@ def test_no_section_without_timings(runs: list) -> None:
     assert compute(run_times([r for r in runs if r.run_dir.name == "d"])) == []
 
 
-def test_progress_estimates_the_rest_from_the_finished_trials(tmp_path: Path) -> None:
-    spec = {"name": "unit", "steps": 200, "seeds": 2, "seeds_per_trial": 1,
-            "grids": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [True, False]}]}
-    (tmp_path / "sweep.json").write_text(json.dumps(spec))
-    # ReBRAC seed 0 finished in 2 x 3600 s; seed 1 is half-way (a checkpoint at 100 of 200 updates)
-    write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s0", "rebrac",
+def write_progress_sweep(root: Path, seeds: int, adversary: list[bool], robustness: list[dict] | None = None) -> None:
+    """A sweep spec of ReBRAC (with and without the adversary, as given) on one dataset at 200 updates, and ReBRAC
+    seed 0 finished in 2 x 3600 s."""
+    spec = {"name": "unit", "steps": 200, "seeds": seeds, "seeds_per_trial": 1,
+            "grids": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": adversary}],
+            **({"robustness": robustness} if robustness else {})}
+    (root / "sweep.json").write_text(json.dumps(spec))
+    write_timed_run(root, "hopper-medium-expert-v0__rebrac__base__s0", "rebrac",
                     [{"wall_s": 3600.0}, {"wall_s": 3600.0}], {"duration_s": 7200.0, "step": 200})
+
+
+def test_progress_estimates_the_rest_from_the_finished_trials(tmp_path: Path) -> None:
+    write_progress_sweep(tmp_path, 2, [True, False])
+    # seed 1 is half-way (a checkpoint at 100 of 200 updates)
     partial = write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s1", "rebrac", [{"wall_s": 3000.0}])
     (partial / "checkpoint").mkdir()
     (partial / "checkpoint" / "meta.json").write_text(json.dumps({"step": 100}))
@@ -140,24 +147,15 @@ def test_progress_estimates_the_rest_from_the_finished_trials(tmp_path: Path) ->
 
 
 def test_progress_says_the_rest_cannot_be_timed_when_only_untimed_methods_are_left(tmp_path: Path) -> None:
-    spec = {"name": "unit", "steps": 200, "seeds": 1, "seeds_per_trial": 1,
-            "grids": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [True, False]}]}
-    (tmp_path / "sweep.json").write_text(json.dumps(spec))
-    write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s0", "rebrac",
-                    [{"wall_s": 3600.0}, {"wall_s": 3600.0}], {"duration_s": 7200.0, "step": 200})
+    write_progress_sweep(tmp_path, 1, [True, False])
     lines = progress(tmp_path, run_times(find_runs(tmp_path)))
     assert lines[-2] == "The training left cannot be timed yet: it is all of RAORL (no finished trial yet)."
 
 
 def test_progress_says_only_robustness_is_left_when_every_trial_is_trained(tmp_path: Path) -> None:
-    spec = {"name": "unit", "steps": 200, "seeds": 1, "seeds_per_trial": 1,
-            "grids": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [False]}],
-            "robustness": [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [False], "attack": "random",
-                            "eps": [0.0, 0.1], "episodes": 2}]}
-    (tmp_path / "sweep.json").write_text(json.dumps(spec))
-    # trained (DONE at 200 of 200), its robustness sweep not computed yet
-    write_timed_run(tmp_path, "hopper-medium-expert-v0__rebrac__base__s0", "rebrac",
-                    [{"wall_s": 3600.0}, {"wall_s": 3600.0}], {"duration_s": 7200.0, "step": 200})
+    # the one trial is trained (DONE at 200 of 200), its robustness sweep not computed yet
+    write_progress_sweep(tmp_path, 1, [False], [{"datasets": [ME], "algorithms": ["rebrac"], "adversary": [False],
+                                                 "attack": "random", "eps": [0.0, 0.1], "episodes": 2}])
     lines = progress(tmp_path, run_times(find_runs(tmp_path)))
     assert "0 of the 1 trial of sweep `unit` have finished" in lines[2]
     assert lines[-2] == "Every trial is trained; what is left is robustness sweeps."

@@ -158,7 +158,9 @@ def test_without_final_evaluations_the_report_reads_as_before(tmp_path: Path) ->
         trial(tmp_path, f"{slug}_raorl", dataset, True, [[0.0] * 3, [60.0, 61.0, 62.0]], None)
         trial(tmp_path, f"{slug}_base", dataset, False, CURVE, None)
     text = report_of(tmp_path)
+    # every seed is in the pooled claim, so no dataset is judged alone
     assert "DONE's final evaluation" not in text and " alone: " not in text
+    assert "Where a pooled claim leaves seeds out" not in text
     assert "Mean ± std over seeds of each seed's last evaluation." in text
     assert row_of(text, PLAY, "## Table 1")[4] == "30.0 ± 24.5"  # the last evaluations 60, 30, 0
 
@@ -192,15 +194,7 @@ def test_without_final_evaluations_a_dataset_with_more_seeds_is_judged_alone(tmp
     at = next(i for i, ln in enumerate(lines) if ln.startswith("- RAORL >= ReBRAC (final score): "))
     assert "(2 datasets x 3 vs 3 seeds; both methods: the first 3 seeds where a dataset has more)" in lines[at]
     # medium-play on its 5 x 5 pairs: RAORL's 60-62 beat all five of ReBRAC's, its two 10s none: 15 / 25
-    assert lines[at + 1] == (f"  - on {PLAY} alone: **inconclusive**: P(RAORL > ReBRAC) = 0.60 ["
-                             + lines[at + 1].split("[", 1)[1])
+    assert lines[at + 1].startswith(f"  - on {PLAY} alone: **inconclusive**: P(RAORL > ReBRAC) = 0.60 [")
     assert lines[at + 1].endswith("; mean 40.6 vs 37.4 (5 vs 5 seeds).")
     assert lines[at + 2].startswith(f"  - on {LARGE} alone: **inconclusive**: P(RAORL > ReBRAC) = 0.50 [0.50, 0.50]")
 
-
-def test_with_every_seed_in_the_pooled_claim_no_dataset_is_judged_alone(tmp_path: Path) -> None:
-    for dataset, slug in ((PLAY, "mp"), (LARGE, "lp")):
-        trial(tmp_path, f"{slug}_raorl", dataset, True, [[0.0] * 3, [60.0, 61.0, 62.0]], None)
-        trial(tmp_path, f"{slug}_base", dataset, False, CURVE, None)
-    claims = report_of(tmp_path)
-    assert " alone: " not in claims and "Where a pooled claim leaves seeds out" not in claims
