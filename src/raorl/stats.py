@@ -118,11 +118,18 @@ def probability_of_improvement(x: np.ndarray, y: np.ndarray, reps: int = REPS, s
 
 
 def per_task(scores: np.ndarray, reps: int = REPS, seed: int = 0) -> list[tuple[float, float, Estimate]]:
-    """(mean, std over seeds, mean with its bootstrap interval) of every task (column)."""
+    """(mean, std over seeds, mean with its bootstrap interval) of every task (column).
+
+    Each task is resampled on its own draw from ``seed``, the one a single-column matrix gets, so a task's interval
+    does not depend on which other tasks sit beside it: a report's per-dataset interval is the same number in every
+    table that shows it (Table 1's :func:`mean_interval`, the statistics' columns)."""
     scores = _check(scores, "scores")
-    resampled = _take(scores, _resample_rows(scores.shape, reps, seed)).mean(axis=1)
-    return [(float(scores[:, t].mean()), float(scores[:, t].std()), _interval(scores[:, t].mean(), resampled[:, t]))
-            for t in range(scores.shape[1])]
+    out = []
+    for t in range(scores.shape[1]):
+        column = scores[:, t:t + 1]
+        resampled = _take(column, _resample_rows(column.shape, reps, seed)).mean(axis=1)[:, 0]
+        out.append((float(column.mean()), float(column.std()), _interval(column.mean(), resampled)))
+    return out
 
 
 def mean_interval(values: Iterable[float], reps: int = REPS, seed: int = 0) -> Estimate:
