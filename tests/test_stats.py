@@ -53,7 +53,6 @@ def test_per_task_mean_std_interval() -> None:
     assert e0.low >= 1.0 and e0.high <= 3.0 and (e1.low, e1.high) == (5.0, 5.0)
 
 
-
 def test_a_tasks_interval_does_not_depend_on_the_tasks_beside_it() -> None:
     """Table 1 shows a dataset's interval from its seeds alone (mean_interval), the statistics from the comparison's
     matrix (per_task): the same seeds must give the same interval in both."""
@@ -62,6 +61,7 @@ def test_a_tasks_interval_does_not_depend_on_the_tasks_beside_it() -> None:
     for t, (_, _, estimate) in enumerate(per_task(table, reps=2000)):
         assert estimate == mean_interval(table[:, t], reps=2000)
     assert per_task(table[:, 1:], reps=2000)[0] == per_task(table, reps=2000)[1]
+
 
 @pytest.mark.parametrize(
     ("interval", "expected"),

@@ -197,4 +197,3 @@ def test_without_final_evaluations_a_dataset_with_more_seeds_is_judged_alone(tmp
     assert lines[at + 1].startswith(f"  - on {PLAY} alone: **inconclusive**: P(RAORL > ReBRAC) = 0.60 [")
     assert lines[at + 1].endswith("; mean 40.6 vs 37.4 (5 vs 5 seeds).")
     assert lines[at + 2].startswith(f"  - on {LARGE} alone: **inconclusive**: P(RAORL > ReBRAC) = 0.50 [0.50, 0.50]")
-

@@ -149,18 +149,21 @@ def claims(comparisons: Sequence[Comparison], pairs: Sequence[tuple[Run, Any]],
 
     ``results`` (raorl.report.learned) adds a second reading of a final-score claim without the datasets
     where the base algorithm ended below its data. ``reading`` (:func:`raorl.report.scores.final_reading`), given
-    where some seed's final score is a final evaluation, is stated, and each dataset is read on its own too; so it is
-    where a pooled comparison leaves seeds out (the first ``n`` of a dataset with more, or a dataset with fewer), so
-    that a dataset's extra seeds are judged somewhere."""
-    partial = any(c.note for c in comparisons)
-    per_dataset = reading is not None or partial
-    alone = (f"Each dataset is also judged alone, on every finished seed of both there (no verdict under {MIN_SEEDS} "
-             "seeds of each).")
+    where some seed's final score is a final evaluation, is stated, and each dataset is read on its own too, as it
+    is wherever a pooled comparison leaves seeds out (the first ``n`` of a dataset with more, or a dataset with
+    fewer): a dataset's extra seeds are then judged somewhere."""
+    leaves_out = any(c.note for c in comparisons)
+    per_dataset = reading is not None or leaves_out
+    alone = f"also judged alone, on every finished seed of both there (no verdict under {MIN_SEEDS} seeds of each)."
+    if reading is not None:
+        how = f"; {reading}. Each dataset is {alone}"
+    elif leaves_out:
+        how = f". Where a pooled claim leaves seeds out, each dataset is {alone}"
+    else:
+        how = "."
     lines = ["## Claims", "",
              "Judged on P(A > B) with its 95% stratified bootstrap interval over datasets x seeds (rliable): held "
-             "above 0.5, did not hold below, inconclusive when the interval contains 0.5"
-             + (f"; {reading}. {alone}" if reading is not None else
-                f". Where a pooled claim leaves seeds out, {alone[0].lower()}{alone[1:]}" if partial else "."), ""]
+             "above 0.5, did not hold below, inconclusive when the interval contains 0.5" + how, ""]
     by_label = {c.a.base_label: c for c in comparisons}
     for label, base_label in COMPARED:
         what = f"{label} >= {base_label} (final score)"

@@ -27,7 +27,7 @@ def progress(results_dir: Path, timed: Timed = ()) -> list[str]:
     trials = expand_grid(spec)
     per_method = mean_train_s(timed)
     left: dict[tuple[str, str], list[str]] = {}
-    need_s, timed_left, unknown = 0.0, 0, set()
+    need_s, timed, unknown = 0.0, False, set()
     for trial, status in zip(trials, sweep_status(trials, results_dir)):
         if status.state != "done":
             cfg = trial.train
@@ -40,7 +40,7 @@ def progress(results_dir: Path, timed: Timed = ()) -> list[str]:
                 continue  # trained; only its robustness sweeps are left
             if method in per_method:
                 need_s += per_method[method] * (1 - status.step / status.steps)
-                timed_left += 1
+                timed = True
             else:
                 unknown.add(method.label(with_overrides=True))
     n_left = sum(len(v) for v in left.values())
@@ -51,17 +51,17 @@ def progress(results_dir: Path, timed: Timed = ()) -> list[str]:
         return [*lines, ""]
     rows = [(dataset, method, ", ".join(seeds)) for (dataset, method), seeds in
             sorted(left.items(), key=lambda kv: (dataset_order(kv[0][0]), kv[0][1]))]
-    estimate = ([_estimate(need_s, timed_left, sorted(unknown)), ""] if per_method else [])
+    estimate = ([_estimate(need_s, timed, sorted(unknown)), ""] if per_method else [])
     return [*lines, "", f"Not finished ({count(n_left, 'trial')}; pending unless marked):", "",
             *table(["dataset", "method", "seeds"], rows), "", *estimate]
 
 
-def _estimate(need_s: float, timed_left: int, unknown: list[str]) -> str:
-    """The sentence on the training time left: ``need_s`` seconds for the ``timed_left`` trials of methods with a
-    finished trial, and the methods (``unknown``) whose trials cannot be timed yet; a sweep whose trials are all
-    trained has only robustness sweeps left, and says that rather than "0.0 more hours"."""
+def _estimate(need_s: float, timed: bool, unknown: list[str]) -> str:
+    """The sentence on the training time left: ``need_s`` seconds for the trials of methods with a finished trial
+    (``timed``: there are such trials), and the methods (``unknown``) whose trials cannot be timed yet; a sweep
+    whose trials are all trained has only robustness sweeps left, and says that rather than "0.0 more hours"."""
     untimed = f"{', '.join(unknown)} (no finished trial yet)"
-    if timed_left:
+    if timed:
         return ("At the mean training time of each method's finished trials (Compute), the rest needs about "
                 f"{need_s / 3600:.1f} more hours of one process, robustness sweeps not included"
                 + (f"; not counted: {untimed}" if unknown else "") + ".")
